@@ -9,7 +9,11 @@ the rig against the vehicle file):
 * pad load at design = the sedan's sprung corner load (the spring preload through MR);
 * roll stiffness = k_w t^2 / 2 (vehicle.conventions), 2 %;
 * force method = kinematic method for the roll centre (lateral force at the patch) and the
-  anti-dive (braking force at the patch), by virtual work: 1 mm and 0.5 %-points.
+  braking anti-pitch (anti-dive in front, anti-lift at the rear; braking force at the
+  patch), by virtual work: 1 mm and 0.5 %-points.
+
+Every test runs over the shipped files of both axles (front double wishbone and MacPherson,
+rear double wishbone), each against its own axle's numbers in the vehicle file.
 """
 from __future__ import annotations
 
@@ -22,7 +26,7 @@ import pytest
 
 from vehicle.linkage import kc
 
-KINDS = ("double_wishbone", "mcpherson")
+KINDS = ("sedan_dw_front", "sedan_mcpherson_front", "sedan_dw_rear")
 DEG = math.pi / 180
 
 
@@ -75,7 +79,7 @@ def test_wheel_rate_is_spring_rate_times_mr_squared_without_preload(sedan, kind)
 def test_wheel_rate_double_wishbone_installed(installed):
     """The installed (preloaded) double wishbone: its MR is nearly stationary at design,
     so k MR^2 alone holds within the issue's 2 %."""
-    rate, mr, dmr, k, force = _rate_and_mr(installed["double_wishbone"])
+    rate, mr, dmr, k, force = _rate_and_mr(installed["sedan_dw_front"])
     assert force > 1000.0                              # a real preload
     assert rate == pytest.approx(k * mr ** 2, rel=0.02)
 
@@ -85,8 +89,8 @@ def test_wheel_rate_with_preload_term(installed, sedan, kind):
     p, _ = sedan
     rate, mr, dmr, k, force = _rate_and_mr(installed[kind])
     assert rate == pytest.approx(k * mr ** 2 + force * dmr, rel=0.01)
-    # the installation gives the sedan's front wheel rate
-    assert rate == pytest.approx(p.front.spring_rate, rel=0.02)
+    # the installation gives the sedan's wheel rate of that axle
+    assert rate == pytest.approx(installed[kind].axle.spring_rate, rel=0.02)
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -94,7 +98,8 @@ def test_design_load_is_sprung_corner_load(installed, design, sedan, kind):
     from vehicle.derived import derive
 
     p, tyre = sedan
-    w = derive(p, tyre).front.sprung_corner_load
+    d = derive(p, tyre)
+    w = (d.front, d.rear)[installed[kind].axle_index].sprung_corner_load
     assert design[kind]["wheel_load"] == pytest.approx(w, rel=0.005)
     rig = installed[kind]
     loads = rig.loads()["wheel_load"]
@@ -112,17 +117,20 @@ def test_roll_stiffness_closed_form(design, kind):
 def test_force_methods_match_kinematics(design, kind):
     dp = design[kind]
     assert dp["roll_centre_height_force"] == pytest.approx(dp["roll_centre_height"], abs=1e-3)
-    assert dp["anti_dive_pct_force"] == pytest.approx(dp["anti_dive_pct_kinematic"], abs=0.5)
-    assert 5.0 < dp["anti_dive_pct_kinematic"] < 30.0
+    assert dp["anti_braking_pct_force"] == pytest.approx(dp["anti_braking_pct_kinematic"],
+                                                         abs=0.5)
+    # anti-dive 5-30 % in front; a modest anti-lift at the rear
+    lo, hi = (5.0, 30.0) if dp["axle"] == "front" else (2.0, 20.0)
+    assert lo < dp["anti_braking_pct_kinematic"] < hi
 
 
 def test_bump_curves(installed, design):
-    rig = installed["double_wishbone"]
+    rig = installed["sedan_dw_front"]
     c = kc.bump_curves(rig, step=0.01)
     i0 = int(np.argmin(np.abs(c["travel"])))
     assert c["travel"][0] == pytest.approx(-rig.params.front.rebound_clearance)
     assert c["travel"][-1] == pytest.approx(rig.params.front.bump_clearance)
-    dp = design["double_wishbone"]
+    dp = design["sedan_dw_front"]
     assert c["roll_centre_height"][i0] == pytest.approx(dp["roll_centre_height"], abs=1e-6)
     assert c["wheel_rate"][i0] == pytest.approx(dp["wheel_rate"], rel=0.01)
     assert c["track_change"][i0] == pytest.approx(0.0, abs=1e-9)
@@ -132,7 +140,7 @@ def test_bump_curves(installed, design):
 
 
 def test_roll_curves_symmetric(installed):
-    rig = installed["double_wishbone"]
+    rig = installed["sedan_dw_rear"]
     c = kc.roll_curves(rig, max_angle=2 * DEG, points=9)
     mid = len(c["roll"]) // 2
     assert c["roll"][mid] == pytest.approx(0.0, abs=1e-12)
@@ -147,14 +155,15 @@ def test_roll_curves_symmetric(installed):
 def test_cli_writes_csv_and_png(tmp_path):
     ap = argparse.ArgumentParser()
     kc.add_arguments(ap)
-    args = ap.parse_args(["sedan", "--out", str(tmp_path), "--suspension", "double_wishbone"])
+    args = ap.parse_args(["sedan", "--out", str(tmp_path), "--suspension", "sedan_dw_rear"])
     assert kc.main(args) == 0
-    for name in ("double_wishbone_bump.csv", "double_wishbone_roll.csv",
-                 "double_wishbone_bump.png", "double_wishbone_roll.png",
-                 "double_wishbone_design.json"):
+    for name in ("sedan_dw_rear_bump.csv", "sedan_dw_rear_roll.csv",
+                 "sedan_dw_rear_bump.png", "sedan_dw_rear_roll.png",
+                 "sedan_dw_rear_design.json"):
         assert (tmp_path / name).stat().st_size > 500, name
-    with open(tmp_path / "double_wishbone_bump.csv") as fh:
+    with open(tmp_path / "sedan_dw_rear_bump.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert {"travel", "camber", "toe", "caster", "kpi", "scrub", "track_change",
             "motion_ratio", "wheel_rate", "roll_centre_height"} <= set(rows[0])
-    assert (tmp_path / "double_wishbone_bump.png").read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "sedan_dw_rear_bump.png").read_bytes()[:4] == b"\x89PNG"
+    assert float(rows[0]["travel"]) == pytest.approx(-0.1)     # the rear rebound clearance

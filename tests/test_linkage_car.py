@@ -1,11 +1,13 @@
-"""The car with a linkage front axle (vehicle.linkage.car via vehicle/build.py), selected by
-``suspension.front.type`` in the vehicle file, with the unchanged tyre callback.
+"""The car with linkage axles (vehicle.linkage.car via vehicle/build.py), selected per axle
+by ``suspension.<axle>.type`` in the vehicle file, with the unchanged tyre callback.
 
-Checks: static equilibrium at design ride height (sum Fz = m g, 0.5 %; ride height and
-travel within 5 mm), total mass equal to the equivalent car's, steering to the commanded
-road-wheel angle, 1 s of random inputs without a MuJoCo warning, the seed lane change
-without divergence and close to the equivalent car, parameter validation, and the
-comparison report.
+Layouts: double wishbone or MacPherson in front, double wishbone at the rear, and double
+wishbones on both axles. Checks: static equilibrium at design ride height (sum Fz = m g,
+0.5 %; ride height and travel within 5 mm), total mass equal to the equivalent car's,
+steering to the commanded road-wheel angle (1 %, the fitted map and the constraint
+softness) and the rear toe held at design, 1 s of random inputs without a MuJoCo warning,
+the seed lane change without divergence and close to the equivalent car, mirrored step
+steers giving mirrored responses, parameter validation, and the comparison report.
 """
 from __future__ import annotations
 
@@ -20,11 +22,17 @@ from vehicle.drivers import Constant, Driver, OpenLoopTorque, Steering, Table
 from vehicle.params import ParameterError, load_preset
 from vehicle.simulate import Simulation, make_car
 
-KINDS = ("double_wishbone", "mcpherson")
+LAYOUTS = {"double_wishbone": {"suspension.front.type": "double_wishbone"},
+           "mcpherson": {"suspension.front.type": "mcpherson"},
+           "dw_rear": {"suspension.rear.type": "double_wishbone"},
+           "dw_both": {"suspension.front.type": "double_wishbone",
+                       "suspension.rear.type": "double_wishbone"}}
+KINDS = tuple(LAYOUTS)
+STEERED = ("double_wishbone", "mcpherson", "dw_both")     # a linkage front axle
 
 
 def _ov(kind):
-    return {"suspension.front.type": kind}
+    return LAYOUTS.get(kind, {"suspension.front.type": kind})
 
 
 @pytest.fixture(scope="module")
@@ -55,14 +63,51 @@ def test_settles_at_design(sims, kind):
     assert r.meta["mujoco_warnings"] == {}
 
 
-@pytest.mark.parametrize("kind", KINDS)
-def test_steers_to_commanded_angle(sims, kind):
+@pytest.mark.parametrize("kind", STEERED)
+@pytest.mark.parametrize("angle", (0.05, 0.3))
+def test_steers_to_commanded_angle(sims, kind, angle):
+    """At rest, the front wheels reach the kernel's Ackermann road-wheel angles through the
+    tie-rod map (its fit error < 1e-4 rad) within 1 %; the rear wheels keep zero toe."""
     sim = sims[kind]
     sim.reset()
-    r = sim.run(1.0, Driver(Steering(Constant(0.05))))
+    r = sim.run(1.0, Driver(Steering(Constant(angle))))
     for corner in ("fl", "fr"):
         cmd = r[f"steer_{corner}"][-1]
+        assert abs(cmd) > 0.8 * angle
         assert _upright_steer(sim, corner) == pytest.approx(cmd, rel=0.01, abs=2e-4), corner
+    for corner in ("rl", "rr"):
+        assert abs(_upright_steer(sim, corner)) < 2e-4, corner
+
+
+@pytest.mark.parametrize("kind", ("dw_rear", "dw_both"))
+def test_rear_toe_link_holds_in_a_turn(sims, kind):
+    """A 0.06 rad step steer at 80 km/h (~6 m/s^2): the rear linkage wheels steer only
+    by the toe link's constraint softness, < 1 mrad, against their ~0.01 rad slip angles."""
+    from vehicle.drivers import Step, cruise
+
+    sim = sims[kind]
+    sim.reset(speeds=80 / 3.6)
+    sim.run(2.5, cruise(80 / 3.6, Step(0.06, t0=0.5, rate=0.4)))
+    for corner in ("rl", "rr"):
+        assert abs(_upright_steer(sim, corner)) < 1e-3, corner
+
+
+@pytest.mark.parametrize("kind", ("dw_both",))
+def test_mirrored_step_steers_mirror(sims, kind):
+    """Left and right 0.04 rad step steers: yaw rate and ay of opposite sign, equal size
+    to 1e-6 relative (the left and right corners are exact mirror images); left turn:
+    positive yaw rate and ay (ISO 8855)."""
+    from vehicle.drivers import Step, cruise
+
+    sim = sims[kind]
+    out = []
+    for a in (0.04, -0.04):
+        sim.reset(speeds=80 / 3.6)
+        out.append(sim.run(2.0, cruise(80 / 3.6, Step(a, t0=0.5, rate=0.4))))
+    left, right = out
+    assert left["yaw_rate"][-1] > 0.1 and left["ay"][-1] > 2.0
+    for ch in ("yaw_rate", "ay", "roll"):
+        assert right[ch][-1] == pytest.approx(-left[ch][-1], rel=1e-6), ch
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -107,8 +152,13 @@ def test_params_validation(tmp_path):
     with pytest.raises(ParameterError, match="describes a 'double_wishbone'"):
         load_preset("sedan", {**_ov("mcpherson"),
                               "suspension.front.hardpoints": "sedan_dw_front"})
-    with pytest.raises(ParameterError, match="front axle only"):
-        load_preset("sedan", {"suspension.rear.type": "double_wishbone"})
+    p = load_preset("sedan", {"suspension.rear.type": "double_wishbone"})
+    assert p.rear.hardpoints.endswith("sedan_dw_rear.toml")
+    with pytest.raises(ParameterError, match="no shipped rear mcpherson"):
+        load_preset("sedan", {"suspension.rear.type": "mcpherson"})
+    with pytest.raises(ParameterError, match="laid out for the front axle"):
+        load_preset("sedan", {"suspension.rear.type": "double_wishbone",
+                              "suspension.rear.hardpoints": "sedan_dw_front"})
     with pytest.raises(ParameterError, match="needs a linkage"):
         load_preset("sedan", {"suspension.front.hardpoints": "sedan_dw_front"})
     with pytest.raises(ParameterError, match="cannot read"):

@@ -25,12 +25,15 @@ import pytest
 from vehicle import paths
 from vehicle.linkage import build, hardpoints, kc
 
-FILES = {"double_wishbone": "sedan_dw_front", "mcpherson": "sedan_mcpherson_front"}
+# the shipped hardpoint files and their suspension types (tests run over all of them)
+FILES = {"sedan_dw_front": "double_wishbone", "sedan_mcpherson_front": "mcpherson",
+         "sedan_dw_rear": "double_wishbone"}
+DW_FRONT, MCP_FRONT, DW_REAR = FILES
 DEG = math.pi / 180
 
 
-def _raw(kind: str) -> dict:
-    return tomllib.loads((paths.hardpoints_dir() / f"{FILES[kind]}.toml").read_text())
+def _raw(name: str) -> dict:
+    return tomllib.loads((paths.hardpoints_dir() / f"{name}.toml").read_text())
 
 
 def _pts(raw: dict) -> dict[str, np.ndarray]:
@@ -83,8 +86,9 @@ def design(rigs):
 # ---- hardpoint files ---------------------------------------------------------------------
 @pytest.mark.parametrize("kind", FILES)
 def test_hardpoint_file_loads_and_mirrors(kind):
-    hp = hardpoints.load_hardpoints(FILES[kind])
-    assert hp.type == kind and set(hp.points) == set(hardpoints.POINTS[kind])
+    hp = hardpoints.load_hardpoints(kind)
+    assert hp.type == FILES[kind] and set(hp.points) == set(hardpoints.POINTS[FILES[kind]])
+    assert hp.axle == kind.rsplit("_", 1)[1]
     right = hp.for_side(-1)
     for k, v in hp.points.items():
         assert right[k] == pytest.approx(v * [1, -1, 1], abs=0)
@@ -92,7 +96,7 @@ def test_hardpoint_file_loads_and_mirrors(kind):
 
 
 def test_hardpoint_errors(tmp_path):
-    raw = _raw("double_wishbone")
+    raw = _raw(DW_FRONT)
     bad = copy.deepcopy(raw)
     del bad["hardpoints"]["upper_ball"]
     with pytest.raises(hardpoints.HardpointError, match="upper_ball"):
@@ -101,7 +105,7 @@ def test_hardpoint_errors(tmp_path):
     bad["hardpoints"]["lower_ball"][1] *= -1
     with pytest.raises(hardpoints.HardpointError, match="left"):
         hardpoints.from_dict(bad)
-    bad = copy.deepcopy(_raw("mcpherson"))
+    bad = copy.deepcopy(_raw(MCP_FRONT))
     bad["hardpoints"]["spring_lower"][0] += 0.01
     with pytest.raises(hardpoints.HardpointError, match="strut axis"):
         hardpoints.from_dict(bad)
@@ -110,18 +114,19 @@ def test_hardpoint_errors(tmp_path):
 # ---- the mechanism -----------------------------------------------------------------------
 @pytest.mark.parametrize("kind", FILES)
 def test_corner_is_a_one_dof_linkage(kind):
-    """Joints minus independent loop-closure equations: travel, spin and rack remain."""
+    """Joints minus independent loop-closure equations: travel and spin remain (the tie
+    rod's length, an equality datum, sets the steer)."""
     from dm_control import mjcf
 
-    hp = hardpoints.load_hardpoints(FILES[kind])
+    hp = hardpoints.load_hardpoints(kind)
     for side in (1, -1):
         phys = mjcf.Physics.from_mjcf_model(build.build_corner(hp, side, "c"))
         m, d = phys.model.ptr, phys.data.ptr
         r, jac, _ = build._equality_rows(m, d)
         assert np.max(np.abs(r)) < 1e-12                      # closed at qpos0 = design
-        assert m.nv - np.linalg.matrix_rank(jac) == 3         # travel + spin + rack
+        assert m.nv - np.linalg.matrix_rank(jac) == 2         # travel + spin
         names = {m.joint(i).name for i in range(m.njnt)}
-        assert {"spin", "lower_arm", "rack"} <= names
+        assert {"spin", "lower_arm"} <= names and "rack" not in names
 
 
 @pytest.mark.parametrize("kind", FILES)
@@ -153,7 +158,7 @@ def test_steering_axis_closed_form(design, kind):
     raw = _raw(kind)
     p = _pts(raw)
     lo = p["lower_ball"]
-    up = p["upper_ball"] if kind == "double_wishbone" else p["strut_top"]
+    up = p["upper_ball"] if FILES[kind] == "double_wishbone" else p["strut_top"]
     wc = np.asarray(raw["wheel"]["centre"])
     k = up - lo
     caster = math.atan(-k[0] / k[2])
@@ -169,7 +174,7 @@ def test_steering_axis_closed_form(design, kind):
     assert dp["toe"] == pytest.approx(0.0, abs=1e-9)
 
 
-@pytest.mark.parametrize("kind", FILES)
+@pytest.mark.parametrize("kind", [DW_FRONT, MCP_FRONT])
 def test_design_targets_for_the_sedan(design, sedan, kind):
     """The issue's plausibility targets for the sedan's front corner."""
     from vehicle.derived import derive
@@ -184,8 +189,27 @@ def test_design_targets_for_the_sedan(design, sedan, kind):
     assert 0 <= dp["scrub"] <= 0.020
     assert abs(dp["bump_steer"]) < 0.02 * DEG / 25e-3     # < 0.02 deg per 25 mm
     assert dp["camber_gain"] < 0                         # top in, in bump
-    if kind == "double_wishbone":
+    if FILES[kind] == "double_wishbone":
         assert 0.050 <= dp["roll_centre_height"] <= 0.120
+
+
+def test_design_targets_for_the_sedan_rear(design, sedan):
+    """The rear corner: the sedan's rear track and static wheel-centre height, no caster,
+    a trimmed toe link (bump steer < 0.02 deg per 25 mm), camber gain in bump, and a roll
+    centre above the front one (the roll axis falls towards the front)."""
+    from vehicle.derived import derive
+
+    p, tyre = sedan
+    dp = design[DW_REAR]
+    assert dp["axle"] == "rear"
+    assert dp["track"] == pytest.approx(p.rear.track, abs=1e-4)
+    assert dp["wheel_centre_height"] == pytest.approx(derive(p, tyre).rear.wheel_centre_height,
+                                                      abs=2e-3)
+    assert dp["caster"] == pytest.approx(0.0, abs=1e-9)
+    assert abs(dp["bump_steer"]) < 0.02 * DEG / 25e-3
+    assert dp["camber_gain"] < 0
+    assert design[DW_FRONT]["roll_centre_height"] < dp["roll_centre_height"] <= 0.130
+    assert 0.0 < dp["anti_braking_pct_kinematic"] < 20.0                # anti-lift
 
 
 @pytest.mark.parametrize("kind", FILES)
@@ -199,13 +223,13 @@ def test_roll_centre_tracks_a_changed_geometry(sedan, design):
     """Lower the upper arm's inner pivots by 30 mm: both the rig and the construction see
     the roll centre rise by tens of millimetres, and still agree within 5 mm."""
     p, tyre = sedan
-    raw = copy.deepcopy(_raw("double_wishbone"))
+    raw = copy.deepcopy(_raw(DW_FRONT))
     for k in ("upper_arm_front", "upper_arm_rear"):
         raw["hardpoints"][k][2] -= 0.030
     _, _, h_ic = instant_centre_roll_centre(raw)
     rig = kc.KCRig(hardpoints.from_dict(raw), p, tyre)
     h_rig = rig.roll_centre()[1]
-    assert h_ic - design["double_wishbone"]["roll_centre_height"] > 0.015
+    assert h_ic - design[DW_FRONT]["roll_centre_height"] > 0.015
     assert h_rig == pytest.approx(h_ic, abs=5e-3)
 
 

@@ -106,7 +106,7 @@ def build_car(params: VehicleParams, tyre, name: str = "car") -> mjcf.RootElemen
         if linkage is not None:
             # a linkage corner (vehicle.linkage.car): its frame is the hardpoint frame,
             # on the ground under the axle line on the centreline
-            site.pos = lcar.corner_site(params)
+            site.pos = lcar.corner_site(params, CORNER_AXLE[i])
             c = lcar.build_car_corner(linkage, corner, side, axle, BUMP_STOP_DAMPING)
             arb_coef[corner] = 1.0 / linkage.arm_rate
         else:
@@ -120,16 +120,11 @@ def build_car(params: VehicleParams, tyre, name: str = "car") -> mjcf.RootElemen
         for axis in ("x", "y"):
             car.actuator.add("general", name=names.RELAX_ACTUATOR.format(corner=corner, axis=axis),
                              joint=spin, dclass="tyre_state")
-        if CORNER_AXLE[i] == 0:
-            if linkage is None:
-                car.equality.add("joint", name=names.STEER_EQUALITY.format(corner=corner),
-                                 joint1=c.find("joint", names.STEER_JOINT),
-                                 polycoef=[0, 0, 0, 0, 0], dclass="steering")
-            else:  # eq_data[0] = road-wheel angle = the steer tendon's length change
-                car.equality.add("tendon", name=names.STEER_EQUALITY.format(corner=corner),
-                                 tendon1=c.find("tendon", names.STEER_TENDON),
-                                 polycoef=[0, 0, 0, 0, 0], dclass="steering",
-                                 solimp=list(lcar.LINKAGE_SOLIMP))
+        # a linkage corner steers through its own tie-rod equality (vehicle.linkage.car)
+        if CORNER_AXLE[i] == 0 and linkage is None:
+            car.equality.add("joint", name=names.STEER_EQUALITY.format(corner=corner),
+                             joint1=c.find("joint", names.STEER_JOINT),
+                             polycoef=[0, 0, 0, 0, 0], dclass="steering")
     for j, axle_name in enumerate(("front", "rear")):
         left, right = CORNERS[2 * j], CORNERS[2 * j + 1]
         tendon = car.tendon.add("fixed", name=names.ARB_TENDON.format(axle=axle_name),
@@ -144,9 +139,7 @@ def _linkage_setup(params: VehicleParams, tyre, axle: int):
     """The linkage setup of ``axle`` (vehicle.linkage.car), None for the equivalent slide."""
     if params.axles[axle].type not in names.LINKAGE_TYPES:
         return None
-    if axle != 0:  # pragma: no cover - rejected by vehicle.params
-        raise ValueError("linkage suspensions are front-axle only")
-    return lcar.axle_setup(params, tyre)
+    return lcar.axle_setup(params, tyre, axle)
 
 
 _CORNER_XML: dict[str, str] = {}

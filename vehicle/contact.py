@@ -81,8 +81,11 @@ WI_UPRIGHT, WI_WHEEL, WI_ROOT, WI_SPIN_DOF, WI_ACT, WI_CTRL_X, WI_CTRL_Y, WI_DRI
 NWI = 12
 # per-wheel float row
 (WP_R0, WP_KZ, WP_CZ, WP_DRIVE_SPLIT, WP_BRAKE_SPLIT, WP_CLOW, WP_VLOW, WP_TRANSIENT,
- WP_SIGK, WP_SIGA, WP_KLIN, WP_ALIN, WP_CX, WP_CY, WP_NPTS, WP_THMAX, WP_KR) = range(17)
-NWP = 17
+ WP_SIGK, WP_SIGA, WP_KLIN, WP_ALIN, WP_CX, WP_CY, WP_NPTS, WP_THMAX, WP_KR,
+ WP_STEER_C1, WP_STEER_C2, WP_STEER_C3, WP_STEER_C4, WP_STEER_C5) = range(22)
+NWP = 22
+#: steer map of an equivalent corner: eq_data[0] = delta (its steer hinge's angle)
+STEER_MAP_IDENTITY = (1.0, 0.0, 0.0, 0.0, 0.0)
 # per-car float row
 CP_WHEELBASE, CP_TRACK_F, CP_ACKERMANN, CP_MAX_TORQUE, CP_MAX_POWER, CP_MAX_STEER = range(6)
 NCP = 6
@@ -283,7 +286,11 @@ def _car_commands(t, dbuf, mbuf, iw, fw):
                 side = iw[row + WI_SIDE]
                 ideal = math.atan(L * ts / (L - side * half_t * ts))
                 delta = steer + ack * (ideal - steer)
-                mbuf[iw[H_EQDATA] + eq * iw[H_EQSTRIDE]] = delta
+                # the corner's steer map: eq_data[0] = c1 delta + ... + c5 delta^5
+                # (identity for a steer hinge, tie-rod length for a linkage corner)
+                pw = wp + w * NWP + WP_STEER_C1
+                mbuf[iw[H_EQDATA] + eq * iw[H_EQSTRIDE]] = delta * (fw[pw] + delta * (
+                    fw[pw + 1] + delta * (fw[pw + 2] + delta * (fw[pw + 3] + delta * fw[pw + 4]))))
             tq = drive * fw[wp + w * NWP + WP_DRIVE_SPLIT]
             dbuf[iw[H_CTRL] + iw[row + WI_DRIVE]] = tq
             tb = brake * fw[wp + w * NWP + WP_BRAKE_SPLIT]
@@ -561,9 +568,10 @@ class WheelBinding:
     """Indices of one wheel in the compiled model (built by vehicle.simulate)."""
 
     __slots__ = ("car", "corner", "side", "axle", "upright", "wheel", "root", "spin_dof",
-                 "act_adr", "ctrl_x", "ctrl_y", "drive", "steer_eq")
+                 "act_adr", "ctrl_x", "ctrl_y", "drive", "steer_eq", "steer_map")
 
     def __init__(self, **kw):
+        self.steer_map = STEER_MAP_IDENTITY
         for k, v in kw.items():
             setattr(self, k, v)
 
@@ -623,6 +631,7 @@ class TyrePipeline:
             wp[w, WP_KZ] = t.vertical_stiffness
             wp[w, WP_CZ] = t.vertical_damping
             wp[w, WP_DRIVE_SPLIT] = car["drive_split"][wb.axle] / 2.0
+            wp[w, WP_STEER_C1:WP_STEER_C5 + 1] = wb.steer_map
             wp[w, WP_BRAKE_SPLIT] = car["brake_split"][wb.axle] / 2.0
             # the low-speed damping acts on a free wheel's spin explicitly: keep its rate
             # R^2 c / I below 0.8 / dt so that it stays stable at the model's timestep

@@ -3,7 +3,8 @@
 A car attached to a scene under prefix ``car`` has, for corner ``fl``:
 ``car/chassis``, ``car/fl/upright`` (suspension slide and, in front, the steer hinge),
 ``car/fl/wheel`` (spin hinge), joints ``car/fl/suspension``, ``car/fl/steer``,
-``car/fl/spin``; tendons ``car/arb_front``, ``car/arb_rear``; equalities ``car/steer_fl``;
+``car/fl/spin``; tendons ``car/arb_front``, ``car/arb_rear``; equalities ``car/steer_fl``
+(``car/fl/tie_rod`` on a linkage corner);
 actuators ``car/drive_fl`` and the tyre relaxation states ``car/relax_fl_x``, ``..._y``.
 Corner names and order: vehicle.conventions.CORNERS.
 """
@@ -22,11 +23,11 @@ ARB_TENDON = "arb_{axle}"            # axle: front / rear
 STEER_EQUALITY = "steer_{corner}"    # front corners only
 DRIVE_ACTUATOR = "drive_{corner}"
 RELAX_ACTUATOR = "relax_{corner}_{axis}"  # axis: x (slip ratio), y (slip angle)
-# linkage front corners (vehicle.linkage.car): the lower-arm hinge is named SUSPENSION_JOINT
-# (its angle / lower_arm_rate is the travel channel; the bar tendon acts on it); the steer
-# command drives the fixed tendon STEER_TENDON (rack travel / rack-per-angle, i.e. a
-# road-wheel angle in rad) through the tendon equality STEER_EQUALITY.
-STEER_TENDON = "steer_input"
+# linkage corners (vehicle.linkage.car): the lower-arm hinge is named SUSPENSION_JOINT
+# (its angle / lower_arm_rate is the travel channel; the bar tendon acts on it); a front
+# linkage corner steers through its tie-rod equality ``car/fl/tie_rod`` (eq_data[0] = the
+# tie rod's length change), which takes the place of STEER_EQUALITY.
+TIE_ROD_EQUALITY = "tie_rod"
 LINKAGE_TYPES = ("double_wishbone", "mcpherson")
 ROAD_PATCH = "road_patch_{index}"
 ROAD_PATCH_VISUAL = "road_patch_{index}_visual"

@@ -34,7 +34,7 @@ REQUIRED = object()
 _AXLE_SCHEMA = {
     "type": (str, "equivalent", ("equivalent", "double_wishbone", "mcpherson"),
              "suspension model of this axle: equivalent (vertical slide) or a linkage "
-             "(vehicle.linkage; front axle only)"),
+             "(vehicle.linkage; shipped hardpoints: double_wishbone front and rear, mcpherson front)"),
     "hardpoints": (str, "", "any", "linkage types: hardpoint file, a shipped name "
                    "(sedan_dw_front) or a path (relative to the vehicle file); "
                    "empty = the shipped file of the type"),
@@ -448,12 +448,13 @@ def _resolve_hardpoints(axle: str, sec: dict, source_path: Path | None) -> str:
             raise ParameterError(f"{where}.hardpoints = {given!r} needs a linkage "
                                  f"{where}.type ({', '.join(LINKAGE_TYPES)}), not {kind!r}")
         return ""
-    if axle != "front":
-        raise ParameterError(f"{where}.type = {kind!r}: linkage suspensions are available "
-                             "for the front axle only (the rear stays 'equivalent')")
     from vehicle.linkage.hardpoints import SHIPPED, HardpointError, load_hardpoints
 
-    text = given or SHIPPED[kind]
+    if not given and (axle, kind) not in SHIPPED:
+        raise ParameterError(f"{where}.type = {kind!r}: no shipped {axle} {kind} hardpoint "
+                             f"file; give {where}.hardpoints (shipped: "
+                             f"{', '.join(f'{a} {t}' for a, t in SHIPPED)})")
+    text = given or SHIPPED[(axle, kind)]
     if text.endswith(".toml") and not Path(text).is_absolute() and source_path is not None:
         candidate = (Path(source_path).parent / text)
         if candidate.exists():
@@ -465,6 +466,9 @@ def _resolve_hardpoints(axle: str, sec: dict, source_path: Path | None) -> str:
     if hp.type != kind:
         raise ParameterError(f"{where}.hardpoints = {text!r} describes a {hp.type!r} "
                              f"suspension but {where}.type = {kind!r}")
+    if hp.axle != axle:
+        raise ParameterError(f"{where}.hardpoints = {text!r} is laid out for the {hp.axle} "
+                             f"axle (meta.axle), not the {axle}")
     return str(hp.path)
 
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from vehicle import callbacks, names
 from vehicle.build import CarSpec, build_scene, compile_scene
-from vehicle.contact import NOUT, OUT_COLUMNS, TyrePipeline, WheelBinding
+from vehicle.contact import NOUT, OUT_COLUMNS, STEER_MAP_IDENTITY, TyrePipeline, WheelBinding
 from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, GRAVITY
 from vehicle.derived import derive, drive_split
 from vehicle.drivers import Driver
@@ -113,11 +113,9 @@ class Simulation:
                 ay = actuator(names.full(p, names.RELAX_ACTUATOR.format(corner=corner, axis="y")))
                 if m.actuator_actadr[ay] != m.actuator_actadr[ax] + 1:
                     raise RuntimeError("tyre state activations are not adjacent")
-                steer_eq = -1
+                steer_eq, steer_map = -1, STEER_MAP_IDENTITY
                 if CORNER_AXLE[i] == 0:
-                    steer_eq = mujoco.mj_name2id(
-                        m, mujoco.mjtObj.mjOBJ_EQUALITY,
-                        names.full(p, names.STEER_EQUALITY.format(corner=corner)))
+                    steer_eq, steer_map = _steer_binding(m, spec, p, corner, CORNER_SIDE[i])
                 wheels.append(WheelBinding(
                     car=k, corner=corner, side=CORNER_SIDE[i], axle=CORNER_AXLE[i],
                     upright=body(names.full(p, corner, names.UPRIGHT)),
@@ -125,7 +123,7 @@ class Simulation:
                     spin_dof=int(m.jnt_dofadr[jspin]), act_adr=int(m.actuator_actadr[ax]),
                     ctrl_x=ax, ctrl_y=ay,
                     drive=actuator(names.full(p, names.DRIVE_ACTUATOR.format(corner=corner))),
-                    steer_eq=steer_eq))
+                    steer_eq=steer_eq, steer_map=steer_map))
                 tyres.append(spec.tyre)
             prm = spec.params
             car_rows.append({
@@ -319,7 +317,23 @@ def _travel_scale(params: VehicleParams, tyre, axle: int) -> float:
         return 1.0
     from vehicle.linkage.car import travel_scale
 
-    return travel_scale(params, tyre)
+    return travel_scale(params, tyre, axle)
+
+
+def _steer_binding(m, spec: CarSpec, prefix: str, corner: str, side: int):
+    """(equality id, polynomial map) through which the kernel steers a front corner: the
+    steer hinge's joint equality with the identity map (equivalent corner), or the tie-rod
+    equality with the linkage's road-wheel-angle -> tie-rod-length quintic."""
+    if spec.params.front.type not in names.LINKAGE_TYPES:
+        return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY,
+                                 names.full(prefix, names.STEER_EQUALITY.format(corner=corner))), \
+            STEER_MAP_IDENTITY
+    from vehicle.linkage.car import axle_setup
+
+    setup = axle_setup(spec.params, spec.tyre, 0)
+    eq = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY,
+                           names.full(prefix, corner, names.TIE_ROD_EQUALITY))
+    return eq, setup.steer_map[0 if side > 0 else 1]
 
 
 def _road_meta(road: Road) -> dict:

@@ -7,17 +7,32 @@ worldbody stands for the car body: attach it to a site of the chassis placed at 
 Every body is built at its design position with its frame parallel to the body axes, so
 ``qpos0`` is the closed, design configuration and every loop-closing equality holds there.
 
-Double wishbone (5 joints, 4 constraint equations -> 1 DOF of travel):
+Double wishbone (4 joint DOF, 3 constraint equations -> 1 DOF of travel):
     body -- hinge ``lower_arm`` -- lower arm -- ball ``lower_ball`` -- upright -- hinge
-    ``spin`` -- wheel;  body -- hinge ``upper_arm`` -- upper arm, closed on the upright by
-    the equality connect ``upper_ball``; tie rod: spatial tendon ``tie_rod`` from the rack
-    (body -- slide ``rack`` along y) to the steering arm, held at constant length by the
-    equality ``tie_rod`` (a rigid link with ball joints at both ends, less its own spin).
+    ``spin`` -- wheel; the upper arm is its two legs, the spatial tendons
+    ``upper_link_front`` and ``upper_link_rear`` from the body pivots to the upper ball
+    joint on the upright, each held at its design length by a tendon equality of the same
+    name: a rigid triangle on two body-fixed vertices turns about the axis through them, so
+    this is the hinged A-arm exactly, with one DOF and one constraint row fewer than a
+    hinged arm body closed by a 3-row connect. The arm's mass goes to the upright (its ball
+    end) in the car (vehicle.linkage.car); the legs are massless. Tie rod (toe link on a
+    rear axle): the spatial tendon ``tie_rod`` from its inner ball joint on the body to the
+    steering arm, held by the equality ``tie_rod`` (a rigid link with ball joints at both
+    ends, less its own spin).
 MacPherson strut (5 joints, 4 equations -> 1 DOF):
     body -- ball ``strut_top`` (top mount) -- strut rod -- slide ``strut`` along the strut
     axis -- upright (the strut tube and knuckle) -- hinge ``spin`` -- wheel;
     body -- hinge ``lower_arm`` -- lower arm, closed on the upright by the connect
     ``lower_ball``; tie rod as above.
+Steering: the equality ``tie_rod`` is MuJoCo's single-tendon equality, length - design
+length = ``eq_data[0]``; that datum is the tie rod's length change [m] (positive longer),
+zero on a rear axle (a fixed toe link) and written by the tyre kernel on a steered axle
+(vehicle.linkage.car: the road-wheel angle through the rig's inverse map). Lengthening a
+tie rod that sits behind the axle pushes the steering arm outwards: toe-in (the left wheel
+steers right, the right wheel left). This stands
+for a rack whose ends move along y: to first order a rack travel r changes the tie rod's
+length by r u_y (u the rod's unit vector, |u_y| ~ 0.99 here); it saves the rack's DOF and
+its constraint row per corner (~12 % of the car's step).
 Spring and damper: the spatial tendon ``spring`` between the seats ``spring_upper`` and
 ``spring_lower``, with the coil rate as tendon stiffness, the free length as its spring
 length and the damper as tendon damping (coil-over: the damper shares the spring's motion
@@ -48,13 +63,15 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
+from vehicle import names
 from vehicle.linkage.hardpoints import DOUBLE_WISHBONE, MCPHERSON, Hardpoints, strut_axis
 
 # ---- element names inside one corner model (PyMJCF prefixes them: ``fl/lower_arm``) -------
 UPRIGHT, WHEEL, SPIN = "upright", "wheel", "spin"    # as vehicle.names
-LOWER_ARM, UPPER_ARM, STRUT, RACK = "lower_arm", "upper_arm", "strut", "rack"
+LOWER_ARM, STRUT = "lower_arm", "strut"
+UPPER_LINK_FRONT, UPPER_LINK_REAR = "upper_link_front", "upper_link_rear"   # tendons, equalities
 LOWER_BALL, UPPER_BALL, STRUT_TOP = "lower_ball", "upper_ball", "strut_top"
-SPRING, TIE_ROD = "spring", "tie_rod"                # tendons; TIE_ROD is also an equality
+SPRING, TIE_ROD = "spring", names.TIE_ROD_EQUALITY   # tendons; TIE_ROD is also an equality
 SITE_WHEEL_CENTRE, SITE_CONTACT = "wheel_centre", "contact"
 SITE_KINGPIN_LOWER, SITE_KINGPIN_UPPER = "kingpin_lower", "kingpin_upper"
 SITE_ARB = "arb_link"
@@ -63,11 +80,6 @@ LINKAGE_SOLREF = (0.004, 1.0)     # stiff, critically damped loop closures (1 ms
 ARM_INERTIA = 0.03                # kg m^2 per axis, arms (rods of ~0.35 m, 2-3 kg)
 UPRIGHT_INERTIA = 0.1             # kg m^2 per axis (as vehicle.derived)
 WHEEL_TRANSVERSE_INERTIA = 0.5    # fraction of the spin inertia about x and z (as derived)
-RACK_TRAVEL = 0.08                # m, +- rack slide range
-# kg on the rack slide: the steering column and wheel seen at the rack (a 0.03 kg m^2 wheel
-# through a ~8 mm pinion is ~470 kg; half of a conservative 100 kg per corner). It also
-# keeps MuJoCo's soft tie-rod and steering constraints from sagging under kN loads.
-RACK_ARMATURE = 50.0
 
 
 @dataclass(frozen=True)
@@ -131,12 +143,8 @@ def build_corner(hp: Hardpoints, side: int, name: str = "corner",
     wc = h.wheel_centre
     r_loaded = h.loaded_radius
 
-    # the rack end: body-fixed slide along y (the steering input), tie rod's inner ball
-    rack = wb.add("body", name=RACK, pos=list(h["tie_rod_inner"]))
-    _inertial(rack, hp.masses["rack"], 0.01)
-    rack.add("joint", name=RACK, type="slide", axis=[0, 1, 0], range=[-RACK_TRAVEL, RACK_TRAVEL],
-             limited=True, damping=0.0, armature=RACK_ARMATURE)
-    rack_site = rack.add("site", name="tie_rod_inner", pos=[0, 0, 0], size=[0.01])
+    # the tie rod's inner ball joint, fixed to the body (its length is the steering input)
+    inner_site = wb.add("site", name="tie_rod_inner", pos=list(h["tie_rod_inner"]), size=[0.01])
 
     # lower arm, hinged on the body
     lf, lr, lb = h["lower_arm_front"], h["lower_arm_rear"], h["lower_ball"]
@@ -154,15 +162,13 @@ def build_corner(hp: Hardpoints, side: int, name: str = "corner",
         upright = lower.add("body", name=UPRIGHT, pos=list(wc - lmid))
         upright.add("joint", name=LOWER_BALL, type="ball", pos=list(lb - wc))
         uf, ur, ub = h["upper_arm_front"], h["upper_arm_rear"], h["upper_ball"]
-        umid = 0.5 * (uf + ur)
-        upper = wb.add("body", name=UPPER_ARM, pos=list(umid))
-        _inertial(upper, hp.masses["upper_arm"], ARM_INERTIA, pos=(ub - umid) * 0.5)
-        upper.add("joint", name=UPPER_ARM, type="hinge", axis=list(arm_axis(uf, ur, ub)),
-                  pos=[0, 0, 0])
-        _capsule(upper, uf - umid, ub - umid)
-        _capsule(upper, ur - umid, ub - umid)
-        c.equality.add("connect", name=UPPER_BALL, body1=upper, body2=upright,
-                       anchor=list(ub - umid), solref=list(LINKAGE_SOLREF))
+        ball = upright.add("site", name=UPPER_BALL, pos=list(ub - wc), size=[0.012])
+        for leg, pivot in ((UPPER_LINK_FRONT, uf), (UPPER_LINK_REAR, ur)):
+            site = wb.add("site", name=f"{leg}_pivot", pos=list(pivot), size=[0.01])
+            link = c.tendon.add("spatial", name=leg, width=0.012, rgba=[0.35, 0.35, 0.38, 1])
+            link.add("site", site=site)
+            link.add("site", site=ball)
+            c.equality.add("tendon", name=leg, tendon1=link, solref=list(LINKAGE_SOLREF))
         upright.add("site", name=SITE_KINGPIN_LOWER, pos=list(lb - wc), size=[0.012])
         upright.add("site", name=SITE_KINGPIN_UPPER, pos=list(ub - wc), size=[0.012])
         _capsule(upright, lb - wc, ub - wc, radius=0.02, rgba=(0.55, 0.3, 0.2, 1))
@@ -170,7 +176,7 @@ def build_corner(hp: Hardpoints, side: int, name: str = "corner",
                               size=[0.01])
         spring_lower = lower.add("site", name="spring_lower", pos=list(h["spring_lower"] - lmid),
                                  size=[0.01])
-        upright_mass = hp.masses["upright"]
+        upright_mass = hp.masses["upright"] + hp.masses["upper_arm"]   # the legs are massless
     elif h.type == MCPHERSON:
         top = h["strut_top"]
         e = strut_axis(h)
@@ -219,7 +225,7 @@ def build_corner(hp: Hardpoints, side: int, name: str = "corner",
 
     # tie rod: constant-length spatial tendon between its two ball joints
     tie = c.tendon.add("spatial", name=TIE_ROD, width=0.008, rgba=[0.2, 0.6, 0.2, 1])
-    tie.add("site", site=rack_site)
+    tie.add("site", site=inner_site)
     tie.add("site", site=tro)
     c.equality.add("tendon", name=TIE_ROD, tendon1=tie, solref=list(LINKAGE_SOLREF))
     # the coil-over

@@ -105,7 +105,8 @@ def roll_centre_migration(params, tyre, max_deg: float = 4.0, points: int = 17) 
             "lateral": c["roll_centre_lateral"].tolist(),
             "camber_left": c["camber_left"].tolist(), "camber_right": c["camber_right"].tolist(),
             "design_height": float(s.design["roll_centre_height"]),
-            "arm_rate": s.arm_rate, "rack_per_rad": list(s.rack_per_rad),
+            "arm_rate": s.arm_rate, "steer_per_tie_rod": s.steer_per_tie_rod,
+            "steer_map_error": s.steer_map_error,
             "coil_rate": s.spring.coil_rate, "upright_mass": s.hp.masses["upright"]}
 
 
@@ -142,7 +143,8 @@ def report_markdown(result: dict) -> str:
              "mass, wheel rate, damping, bar and static loads (vehicle.linkage.car).", "",
              f"Linkage at design: kinematic roll centre {rc['design_height'] * mm:.1f} mm, "
              f"coil {rc['coil_rate'] / 1000:.1f} N/mm, arm rate {rc['arm_rate']:.3f} rad/m, "
-             f"rack {rc['rack_per_rad'][0] * mm:.1f} mm/rad.", "",
+             f"steering {rc['steer_per_tie_rod'] / mm:.2f} rad per mm of tie rod (map error "
+             f"{rc['steer_map_error']:.1e} rad).", "",
              "## NRMSE (normalised by the equivalent car's peak) and steady values", "",
              "| run | NRMSE ay | NRMSE yaw rate | NRMSE roll | ay eq / lk [m/s2] | "
              "yaw rate eq / lk [rad/s] | roll eq / lk [deg] | RC height / lateral at that "

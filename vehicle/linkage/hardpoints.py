@@ -6,6 +6,7 @@ axle line, on the vehicle centreline; x forward, y left, z up. The right corner 
 mirror image y -> -y (:meth:`Hardpoints.for_side`); nothing about the right side is stored.
 
 A file has ``[meta]`` (``name``, ``type``: ``"double_wishbone"`` or ``"mcpherson"``,
+``axle``: ``"front"`` or ``"rear"`` -- the frame's origin is under that axle line --,
 ``description``, ``source``), ``[wheel]`` (``centre``: the wheel centre at design position;
 the spin axis is +y there, i.e. zero static camber and toe, like the equivalent car of
 vehicle/build.py), ``[hardpoints]`` (the points below, each ``[x, y, z]``) and ``[mass]``
@@ -15,8 +16,8 @@ Points (``B`` fixed to the body, ``A`` on an arm, ``U`` on the upright/knuckle, 
 strut rod):
 
 * both: ``lower_arm_front``, ``lower_arm_rear`` (B, the lower arm's pivot axis),
-  ``lower_ball`` (A/U, lower ball joint), ``tie_rod_inner`` (B, on the rack),
-  ``tie_rod_outer`` (U, steering arm), ``spring_lower``, ``spring_upper`` (the coil-over's
+  ``lower_ball`` (A/U, lower ball joint), ``tie_rod_inner`` (B, the tie rod's inner ball
+  joint; on a rear axle the toe link's), ``tie_rod_outer`` (U, steering or toe arm), ``spring_lower``, ``spring_upper`` (the coil-over's
   seats), ``arb_link`` (A, where an anti-roll-bar drop link would attach);
 * double wishbone: ``upper_arm_front``, ``upper_arm_rear`` (B), ``upper_ball`` (A/U);
   ``spring_lower`` on the lower arm, ``spring_upper`` on the body;
@@ -48,11 +49,14 @@ POINTS: dict[str, tuple[str, ...]] = {
     MCPHERSON: _COMMON + ("strut_top", "strut_lower"),
 }
 MASSES: dict[str, tuple[str, ...]] = {
-    DOUBLE_WISHBONE: ("upright", "lower_arm", "upper_arm", "rack"),
-    MCPHERSON: ("upright", "lower_arm", "strut", "rack"),
+    DOUBLE_WISHBONE: ("upright", "lower_arm", "upper_arm"),
+    MCPHERSON: ("upright", "lower_arm", "strut"),
 }
-#: the shipped hardpoint files (vehicle/presets/<name>.toml)
-SHIPPED = {DOUBLE_WISHBONE: "sedan_dw_front", MCPHERSON: "sedan_mcpherson_front"}
+AXLES = ("front", "rear")
+#: the shipped hardpoint files (vehicle/presets/hardpoints/<name>.toml) by (axle, type)
+SHIPPED = {("front", DOUBLE_WISHBONE): "sedan_dw_front",
+           ("front", MCPHERSON): "sedan_mcpherson_front",
+           ("rear", DOUBLE_WISHBONE): "sedan_dw_rear"}
 ON_AXIS_TOLERANCE = 1e-3   # m, MacPherson spring seats must lie on the strut axis
 
 
@@ -66,6 +70,7 @@ class Hardpoints:
 
     name: str
     type: str
+    axle: str
     wheel_centre: np.ndarray
     points: dict[str, np.ndarray]
     masses: dict[str, float]
@@ -100,17 +105,17 @@ class Hardpoints:
         if side == self.side:
             return self
         m = np.array([1.0, -1.0, 1.0])
-        return Hardpoints(self.name, self.type, self.wheel_centre * m,
+        return Hardpoints(self.name, self.type, self.axle, self.wheel_centre * m,
                           {k: v * m for k, v in self.points.items()}, dict(self.masses),
                           self.description, self.source, self.path, -self.side, self.extra)
 
 
 def hardpoints_path(name_or_path: str | Path) -> Path:
-    """A shipped file by name (``sedan_dw_front``) or by type (``double_wishbone``), or a
-    path to a TOML file."""
+    """A shipped file by name (``sedan_dw_front``) or by type (``double_wishbone``: the
+    front one), or a path to a TOML file."""
     text = str(name_or_path)
-    if text in SHIPPED:
-        text = SHIPPED[text]
+    if ("front", text) in SHIPPED:
+        text = SHIPPED[("front", text)]
     candidate = Path(text)
     if candidate.suffix == ".toml":
         return candidate
@@ -145,6 +150,9 @@ def from_dict(raw: dict, path: Path | None = None) -> Hardpoints:
     kind = meta.get("type")
     if kind not in TYPES:
         raise HardpointError(f"{where}: meta.type = {kind!r} is not one of {TYPES}")
+    axle = meta.get("axle")
+    if axle not in AXLES:
+        raise HardpointError(f"{where}: meta.axle = {axle!r} is not one of {AXLES}")
     wc = _vec(raw.get("wheel", {}).get("centre"), f"{where}: wheel.centre")
     given = raw.get("hardpoints", {})
     needed = POINTS[kind]
@@ -158,12 +166,16 @@ def from_dict(raw: dict, path: Path | None = None) -> Hardpoints:
     pts = {k: _vec(given[k], f"{where}: hardpoints.{k}") for k in needed}
     mass_raw = raw.get("mass", {})
     masses = {}
+    unknown = sorted(set(mass_raw) - set(MASSES[kind]))
+    if unknown:
+        raise HardpointError(f"{where}: unknown mass(es) {unknown} for {kind}; valid: "
+                             f"{', '.join(MASSES[kind])}")
     for k in MASSES[kind]:
         v = mass_raw.get(k)
         if not isinstance(v, (int, float)) or not v > 0:
             raise HardpointError(f"{where}: mass.{k} must be a positive number (kg)")
         masses[k] = float(v)
-    hp = Hardpoints(str(meta.get("name", path.stem if path else "hardpoints")), kind, wc, pts,
+    hp = Hardpoints(str(meta.get("name", path.stem if path else "hardpoints")), kind, axle, wc, pts,
                     masses, str(meta.get("description", "")), str(meta.get("source", "")),
                     path)
     _check_geometry(hp, where)
@@ -205,4 +217,4 @@ def strut_axis(hp: Hardpoints) -> np.ndarray:
 
 
 __all__ = ["Hardpoints", "HardpointError", "load_hardpoints", "hardpoints_path", "from_dict",
-           "strut_axis", "POINTS", "TYPES", "DOUBLE_WISHBONE", "MCPHERSON", "SHIPPED"]
+           "strut_axis", "POINTS", "TYPES", "AXLES", "DOUBLE_WISHBONE", "MCPHERSON", "SHIPPED"]

@@ -4,12 +4,15 @@
                                 [--hardpoints FILE.toml] [--set PATH=VALUE ...]
 
 The rig scene (:func:`build_rig`): the car body is fixed to the world; both corners of the
-front axle (vehicle.linkage.build, left and mirrored right) hang from it. Under each wheel
+hardpoint file's axle (``meta.axle``, front or rear; vehicle.linkage.build, left and
+mirrored right) hang from it. Under each wheel
 a pad (a body on a vertical slide) carries a carrier body on two horizontal slides, joined
 to the upright's wheel centre by an equality connect: the pad imposes the wheel centre's
 *vertical* position and leaves it free to move fore-aft and sideways, as the floating pads
 of a K&C machine do. The equality ``travel_<corner>`` (joint equality on the pad slide,
-``polycoef[0]`` = travel) sets the wheel travel; ``rack_<corner>`` locks the steering rack.
+``polycoef[0]`` = travel) sets the wheel travel; the corner's own ``tie_rod`` equality
+(``eq_data[0]`` = tie-rod length change, vehicle.linkage.build) sets the steering; zero
+holds the design toe.
 Gravity is off: the pads' forces are those of the springs (preloaded so that the static
 sprung corner load is carried at design position) and of the forces applied at the contact
 patch.
@@ -40,17 +43,19 @@ Quantities, per corner, in the body frame (signs: vehicle.conventions; travel s 
   through both contact points. The force method (lateral force at the patch -> change of
   pad force) gives the same point by virtual work and is reported as a check;
 * ``lower_arm_rate``: lower-arm rotation per wheel travel (for an anti-roll bar on the arm
-  hinges, vehicle.linkage.build); ``steer_per_rack``: road-wheel angle per metre of rack
-  travel (+y), for a steering equality on the rack.
+  hinges, vehicle.linkage.build); ``steer_per_tie_rod``: road-wheel angle per metre of
+  tie-rod lengthening (the steering input of the car, vehicle.linkage.car).
 
 Bump: both pads move together from -rebound_clearance to +bump_clearance. Roll: the body's
 roll angle phi (positive right side down) is imposed by the pads: s_left = -(t/2) tan(phi),
 s_right = +(t/2) tan(phi), t the design track; ``gamma_ground = gamma + phi`` is then the
 inclination to the (tilted) road. Contact-patch forces at design: a lateral force Fy and a
 braking force Fx applied to the upright at the contact point (the brake locks wheel to
-upright): the change of pad force gives the roll centre (force method) and anti-dive; the
-rack force the steering load. The joints are rigid (no bushings yet), so compliance steer and
-camber are zero by construction and not reported.
+upright): the change of pad force gives the roll centre (force method) and the braking
+anti-pitch (anti-dive on a front axle, anti-lift on a rear one, ``anti_braking_pct``, with
+the axle's brake share); the tie-rod force the steering (toe-link) load. The joints are
+rigid (no bushings), so compliance steer and camber are zero by construction and not
+reported.
 """
 from __future__ import annotations
 
@@ -66,7 +71,7 @@ import numpy as np
 from dm_control import mjcf
 
 from vehicle.linkage.build import (LINKAGE_SOLREF, SITE_CONTACT, SITE_KINGPIN_LOWER,
-                                   SITE_KINGPIN_UPPER, SPRING, UPRIGHT, SpringSetup, WheelSetup,
+                                   SITE_KINGPIN_UPPER, SPRING, TIE_ROD, UPRIGHT, SpringSetup, WheelSetup,
                                    build_corner, close_loops, corner_site_position, equilibrium)
 from vehicle.linkage.hardpoints import (SHIPPED, TYPES, Hardpoints, load_hardpoints)
 
@@ -75,7 +80,7 @@ BUMP_STEP = 0.005       # m between points of the bump curves
 ROLL_MAX = math.radians(4.0)
 ROLL_POINTS = 33
 TEST_FORCE = 1000.0     # N applied at the contact patch
-CORNERS = (("fl", 1), ("fr", -1))
+AXLE_CORNERS = {"front": (("fl", 1), ("fr", -1)), "rear": (("rl", 1), ("rr", -1))}
 PAD_MASS, CARRIER_MASS = 50.0, 10.0   # kg, only for runs under mj_step
 
 
@@ -89,15 +94,20 @@ class _Ids:
     kp_upper: int
     spring: int
     eq_travel: int
-    eq_rack: int
+    eq_tie_rod: int
     pad_qpos: int
     arm_qpos: int
 
 
-def _wheel_setup(params, tyre) -> WheelSetup:
+def axle_index(hp: Hardpoints) -> int:
+    """0 for a front-axle hardpoint file, 1 for a rear one (vehicle.params axles order)."""
+    return 0 if hp.axle == "front" else 1
+
+
+def _wheel_setup(params, tyre, axle: int = 0) -> WheelSetup:
     from vehicle.derived import UPRIGHT_MASS_FRACTION
 
-    ax = params.front
+    ax = params.axles[axle]
     return WheelSetup(mass=(1 - UPRIGHT_MASS_FRACTION) * ax.unsprung_mass,
                       spin_inertia=ax.wheel_spin_inertia, radius=tyre.unloaded_radius,
                       width=getattr(tyre, "width", 0.205))
@@ -105,7 +115,7 @@ def _wheel_setup(params, tyre) -> WheelSetup:
 
 def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None
               ) -> mjcf.RootElement:
-    """The rig scene: fixed body, the front axle's two corners, a pad under each wheel."""
+    """The rig scene: fixed body, the axle's two corners, a pad under each wheel."""
     root = mjcf.RootElement(model="kc_rig")
     root.compiler.angle = "radian"
     root.option.timestep = 0.001
@@ -115,12 +125,15 @@ def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None
     root.worldbody.add("light", name="sun", directional=True, pos=[0, 0, 5], dir=[-0.3, 0.2, -1])
     h = params.cg_height
     chassis = root.worldbody.add("body", name="chassis", pos=[0, 0, h])  # no joint: fixed
-    chassis.add("geom", type="box", size=[0.3, 0.25, 0.05], pos=[params.front.x, 0, 0.55 - h],
+    i_axle = axle_index(hp)
+    x_axle = params.axles[i_axle].x
+    chassis.add("geom", type="box", size=[0.3, 0.25, 0.05], pos=[x_axle, 0, 0.55 - h],
                 contype=0, conaffinity=0, group=2, rgba=[0.13, 0.32, 0.62, 0.4])
-    wheel = _wheel_setup(params, tyre)
-    origin = np.array(corner_site_position(params)) + np.array([0, 0, h])
-    for name, side in CORNERS:
-        site = chassis.add("site", name=f"corner_{name}", pos=corner_site_position(params))
+    wheel = _wheel_setup(params, tyre, i_axle)
+    site_pos = corner_site_position(params, i_axle)
+    origin = np.array(site_pos) + np.array([0, 0, h])
+    for name, side in AXLE_CORNERS[hp.axle]:
+        site = chassis.add("site", name=f"corner_{name}", pos=site_pos)
         corner = build_corner(hp, side, name, spring, wheel)
         site.attach(corner)
         wc = origin + hp.for_side(side).wheel_centre
@@ -139,8 +152,6 @@ def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None
                           body2=carrier, anchor=[0, 0, 0], solref=list(LINKAGE_SOLREF))
         root.equality.add("joint", name=f"travel_{name}", joint1=pj, polycoef=[0, 0, 0, 0, 0],
                           solref=list(LINKAGE_SOLREF))
-        root.equality.add("joint", name=f"rack_{name}", joint1=corner.find("joint", "rack"),
-                          polycoef=[0, 0, 0, 0, 0], solref=list(LINKAGE_SOLREF))
     return root
 
 
@@ -153,7 +164,9 @@ class KCRig:
         self.mjcf_model = build_rig(hp, params, tyre, self.spring)
         self.physics = mjcf.Physics.from_mjcf_model(self.mjcf_model)
         self.m, self.d = self.physics.model.ptr, self.physics.data.ptr
-        self.origin = np.array([params.front.x, 0.0, 0.0])  # hardpoint frame in the world
+        self.axle_index = axle_index(hp)
+        self.axle = params.axles[self.axle_index]
+        self.origin = np.array([self.axle.x, 0.0, 0.0])  # hardpoint frame in the world
         m = self.m
 
         def nid(kind, name):
@@ -164,7 +177,7 @@ class KCRig:
 
         O = mujoco.mjtObj
         self.ids = []
-        for name, side in CORNERS:
+        for name, side in AXLE_CORNERS[hp.axle]:
             pad_j = nid(O.mjOBJ_JOINT, f"pad_{name}")
             arm_j = nid(O.mjOBJ_JOINT, f"{name}/lower_arm")
             self.ids.append(_Ids(
@@ -173,7 +186,7 @@ class KCRig:
                 nid(O.mjOBJ_SITE, f"{name}/{SITE_KINGPIN_LOWER}"),
                 nid(O.mjOBJ_SITE, f"{name}/{SITE_KINGPIN_UPPER}"),
                 nid(O.mjOBJ_TENDON, f"{name}/{SPRING}"),
-                nid(O.mjOBJ_EQUALITY, f"travel_{name}"), nid(O.mjOBJ_EQUALITY, f"rack_{name}"),
+                nid(O.mjOBJ_EQUALITY, f"travel_{name}"), nid(O.mjOBJ_EQUALITY, f"{name}/{TIE_ROD}"),
                 m.jnt_qposadr[pad_j], m.jnt_qposadr[arm_j]))
         self.reset()
         self.half_track = [abs(self.measure()[k]["contact"][1]) for k in range(2)]
@@ -184,14 +197,16 @@ class KCRig:
         self.d.qpos[:] = self.m.qpos0
         for c in self.ids:
             self.m.eq_data[c.eq_travel][0] = 0.0
-            self.m.eq_data[c.eq_rack][0] = 0.0
+            self.m.eq_data[c.eq_tie_rod][0] = 0.0
         close_loops(self.m, self.d)
 
-    def set_travel(self, s_left: float, s_right: float, rack: float = 0.0) -> None:
-        """Impose the wheel travels [m] (and the rack position) and close the loops."""
-        for c, s in zip(self.ids, (s_left, s_right)):
+    def set_travel(self, s_left: float, s_right: float, tie_rod=0.0) -> None:
+        """Impose the wheel travels [m] and the tie-rod length changes [m] (one number for
+        both sides or a (left, right) pair; + longer) and close the loops."""
+        dl = (tie_rod, tie_rod) if np.isscalar(tie_rod) else tuple(tie_rod)
+        for c, s, d in zip(self.ids, (s_left, s_right), dl):
             self.m.eq_data[c.eq_travel][0] = s
-            self.m.eq_data[c.eq_rack][0] = rack
+            self.m.eq_data[c.eq_tie_rod][0] = d
         close_loops(self.m, self.d)
 
     def travels(self) -> tuple[float, float]:
@@ -234,7 +249,7 @@ class KCRig:
         return out
 
     def loads(self, applied: list[np.ndarray | None] | None = None) -> dict:
-        """Quasi-static pad loads [N] (upwards on the wheel) and rack forces, with optional
+        """Quasi-static pad loads [N] (upwards on the wheel) and tie-rod forces, with optional
         forces (3-vectors, body frame) applied to each upright at its contact point."""
         qfrc = np.zeros(self.m.nv)
         if applied is not None:
@@ -249,8 +264,8 @@ class KCRig:
         if np.max(np.abs(resid)) > 1e-6 * max(1.0, np.max(np.abs(f))):
             raise RuntimeError(f"rig statics: unbalanced generalized force {resid}")
         pad = [float(f[ids == c.eq_travel][0]) for c in self.ids]
-        rack = [float(f[ids == c.eq_rack][0]) for c in self.ids]
-        return {"wheel_load": pad, "rack_force": rack}
+        tie = [float(f[ids == c.eq_tie_rod][0]) for c in self.ids]
+        return {"wheel_load": pad, "tie_rod_force": tie}
 
     def contact_velocity(self, k: int, h: float = FD_STEP) -> np.ndarray:
         """Velocity, per metre of corner ``k``'s own travel, of the upright's material point
@@ -318,8 +333,10 @@ def spring_setup(hp: Hardpoints, params, tyre, preload: bool = True) -> SpringSe
     from vehicle.derived import derive
 
     mr, slope = design_motion_ratio(hp, params, tyre)
-    ax = params.front
-    load = derive(params, tyre).front.sprung_corner_load if preload else 0.0
+    i = axle_index(hp)
+    ax = params.axles[i]
+    load = (derive(params, tyre).front, derive(params, tyre).rear)[i].sprung_corner_load \
+        if preload else 0.0
     force = load / mr
     k = (ax.spring_rate - force * slope) / mr ** 2
     length = KCRig(hp, params, tyre, SpringSetup()).measure()[0]["spring_length"]
@@ -346,13 +363,55 @@ def _check_match(hp: Hardpoints, params, tyre, tol: float = 2e-3) -> None:
 
     from vehicle.derived import derive
 
+    i = axle_index(hp)
     track = 2 * hp.wheel_centre[1]
-    z = derive(params, tyre).front.wheel_centre_height
-    if abs(track - params.front.track) > tol or abs(hp.loaded_radius - z) > tol:
+    d = derive(params, tyre)
+    z = (d.front, d.rear)[i].wheel_centre_height
+    ax = params.axles[i]
+    if abs(track - ax.track) > tol or abs(hp.loaded_radius - z) > tol:
         warnings.warn(f"{hp.name}: hardpoints laid out for track {track:.4f} m and wheel "
                       f"centre {hp.loaded_radius:.4f} m; {params.name} has "
-                      f"{params.front.track:.4f} m and {z:.4f} m (the rig uses the hardpoints)",
+                      f"{ax.track:.4f} m and {z:.4f} m (the rig uses the hardpoints)",
                       stacklevel=3)
+
+
+def trim_bump_steer(hp: Hardpoints, params, tyre, travels=(-0.06, -0.03, 0.03, 0.06),
+                    tol: float = 1e-7, max_iter: int = 12) -> tuple[np.ndarray, float]:
+    """The tie rod's (toe link's) inner point, moved in y and z, that zeroes the toe at
+    ``travels`` [m] in least squares: the bump-steer trim of a hardpoint layout.
+
+    Gauss-Newton on the rig's exact closures, the point moved in the compiled model
+    (``site_pos``, mirrored on the right, ``mj_setConst`` for the new tie-rod length).
+    Returns (the left-side point [x, y, z] in the hardpoint frame, the largest remaining
+    |toe| [rad] over ``travels``)."""
+    rig = KCRig(hp, params, tyre, SpringSetup())
+    m = rig.m
+    sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{c.name}/tie_rod_inner")
+             for c in rig.ids]
+    p0 = m.site_pos[sites[0]].copy()
+
+    def toes(yz):
+        for k, c in zip(sites, rig.ids):
+            m.site_pos[k] = [p0[0], c.side * yz[0], yz[1]]
+        mujoco.mj_setConst(m, rig.d)
+        out = []
+        for s in travels:
+            rig.reset()
+            rig.set_travel(s, s)
+            out.append(rig.measure()[0]["toe"])
+        rig.reset()
+        return np.array(out)
+
+    yz = p0[1:].copy()
+    r = toes(yz)
+    for _ in range(max_iter):
+        if np.max(np.abs(r)) < tol:
+            break
+        h = 1e-5
+        jac = np.column_stack([(toes(yz + h * e) - r) / h for e in np.eye(2)])
+        yz = yz - np.linalg.lstsq(jac, r, rcond=None)[0]
+        r = toes(yz)
+    return np.array([p0[0], yz[0], yz[1]]), float(np.max(np.abs(r)))
 
 
 # --------------------------------------------------------------------------------------------
@@ -391,8 +450,12 @@ def design_point(rig: KCRig, h: float = FD_STEP) -> dict:
     dyds_force = -dz_fy / TEST_FORCE                      # left: Fy = +F (outwards)
     dxds_force = -dz_fx / (-TEST_FORCE)
     p = rig.params
-    beta = p["brakes.front_fraction"]
-    anti = lambda t: 100.0 * t * p.wheelbase * beta / p.cg_height  # noqa: E731
+    # braking anti-pitch: anti-dive in front (patch path forward in bump), anti-lift at the
+    # rear (patch path rearward in bump), each with the axle's brake share
+    front = rig.axle_index == 0
+    share = p["brakes.front_fraction"] if front else 1.0 - p["brakes.front_fraction"]
+    sgn_axle = 1.0 if front else -1.0
+    anti = lambda t: 100.0 * sgn_axle * t * p.wheelbase * share / p.cg_height  # noqa: E731
     # roll stiffness from +-0.5 deg of roll
     phi = math.radians(0.5)
     moments = []
@@ -404,16 +467,17 @@ def design_point(rig: KCRig, h: float = FD_STEP) -> dict:
         moments.append(sum(loads[i] * meas[i]["wheel_centre"][1] for i in range(2)))
     rig.reset()
     k_roll = -(moments[0] - moments[1]) / (2 * phi)
-    # steering: road-wheel angle per metre of rack travel (+y), both wheels
+    # steering: road-wheel angle per metre of tie-rod lengthening, both wheels
     steer = []
     for dr in (h, -h):
-        rig.set_travel(0.0, 0.0, rack=dr)
+        rig.set_travel(0.0, 0.0, tie_rod=dr)
         steer.append([mm["steer"] for mm in rig.measure()])
     rig.reset()
-    steer_per_rack = [(steer[0][i] - steer[1][i]) / (2 * h) for i in range(2)]
+    steer_per_tie_rod = [(steer[0][i] - steer[1][i]) / (2 * h) for i in range(2)]
     der = derive(p, rig.tyre)
+    der_axle = (der.front, der.rear)[rig.axle_index]
     return {
-        "suspension": rig.hp.type, "hardpoints": rig.hp.name,
+        "suspension": rig.hp.type, "hardpoints": rig.hp.name, "axle": rig.hp.axle,
         "camber": left["camber"], "gamma": left["gamma"], "toe": left["toe"],
         "caster": left["caster"], "kpi": left["kpi"], "scrub": left["scrub"],
         "trail": left["trail"], "track": rig.track,
@@ -423,16 +487,17 @@ def design_point(rig: KCRig, h: float = FD_STEP) -> dict:
         "roll_centre_height": h_rc, "roll_centre_lateral": y_rc,
         "roll_centre_height_own": own[0],
         "roll_centre_height_force": left["contact"][1] * dyds_force,
-        "anti_dive_pct_kinematic": anti(v[0]), "anti_dive_pct_force": anti(dxds_force),
+        "anti_braking_pct_kinematic": anti(v[0]), "anti_braking_pct_force": anti(dxds_force),
         "motion_ratio": mr, "motion_ratio_slope": dmr,
         "coil_rate": k, "spring_free_length": rig.spring.free_length,
         "spring_length": left["spring_length"], "spring_force": spring_force,
         "wheel_rate": rate, "wheel_rate_closed_form": k * mr ** 2,
-        "wheel_rate_preload_term": spring_force * dmr, "wheel_rate_target": p.front.spring_rate,
-        "wheel_load": base, "sprung_corner_load": der.front.sprung_corner_load,
+        "wheel_rate_preload_term": spring_force * dmr, "wheel_rate_target": rig.axle.spring_rate,
+        "wheel_load": base, "sprung_corner_load": der_axle.sprung_corner_load,
         "roll_stiffness": k_roll, "roll_stiffness_closed_form": rate * rig.track ** 2 / 2,
-        "lower_arm_rate": d("arm_angle"), "steer_per_rack": steer_per_rack[0],
-        "rack_force_per_fy": (fy["rack_force"][0] - rig.loads()["rack_force"][0]) / TEST_FORCE,
+        "lower_arm_rate": d("arm_angle"), "steer_per_tie_rod": steer_per_tie_rod[0],
+        "tie_rod_force_per_fy": (fy["tie_rod_force"][0] - rig.loads()["tie_rod_force"][0])
+        / TEST_FORCE,
     }
 
 
@@ -443,7 +508,7 @@ _COLUMNS = ("travel", "camber", "gamma", "toe", "steer", "caster", "kpi", "scrub
 def bump_curves(rig: KCRig, step: float = BUMP_STEP) -> dict[str, np.ndarray]:
     """Parallel bump and rebound, -rebound_clearance..+bump_clearance: left-wheel columns
     plus track, motion ratio, wheel rate and roll-centre height."""
-    ax = rig.params.front
+    ax = rig.axle
     up = np.arange(0.0, ax.bump_clearance + 1e-9, step)
     down = -np.arange(step, ax.rebound_clearance + 1e-9, step)
     rows = {}
@@ -534,10 +599,11 @@ def _plot(path: Path, x, xlabel, panels, title) -> None:
 
 
 def write_report(rig: KCRig, out: Path) -> list[Path]:
-    """``<type>_design.json``, ``<type>_bump.csv/.png``, ``<type>_roll.csv/.png`` in ``out``."""
+    """``<name>_design.json``, ``<name>_bump.csv/.png``, ``<name>_roll.csv/.png`` in ``out``
+    (``<name>`` the hardpoint file's name, e.g. sedan_dw_front)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    tag = rig.hp.type
+    tag = rig.hp.name
     dp = design_point(rig)
     bump = bump_curves(rig)
     roll = roll_curves(rig)
@@ -576,15 +642,16 @@ def write_report(rig: KCRig, out: Path) -> list[Path]:
 def summary_lines(dp: dict) -> list[str]:
     dg, mm = 180 / math.pi, 1000.0
     return [
-        f"{dp['hardpoints']} ({dp['suspension']}) at design position:",
+        f"{dp['hardpoints']} ({dp['suspension']}, {dp['axle']} axle) at design position:",
         f"  camber {dp['camber'] * dg:+.2f} deg, toe {dp['toe'] * dg:+.2f} deg, caster "
         f"{dp['caster'] * dg:.2f} deg, KPI {dp['kpi'] * dg:.2f} deg, scrub "
         f"{dp['scrub'] * mm:.1f} mm, trail {dp['trail'] * mm:.1f} mm, track {dp['track']:.4f} m",
         f"  camber gain {dp['camber_gain'] * dg / mm:+.4f} deg/mm, bump steer "
         f"{dp['bump_steer'] * dg / mm:+.5f} deg/mm, half-track gain {dp['half_track_gain']:+.3f}",
         f"  roll centre {dp['roll_centre_height'] * mm:.1f} mm (force method "
-        f"{dp['roll_centre_height_force'] * mm:.1f} mm), anti-dive "
-        f"{dp['anti_dive_pct_kinematic']:.1f} %",
+        f"{dp['roll_centre_height_force'] * mm:.1f} mm), "
+        f"{'anti-dive' if dp['axle'] == 'front' else 'anti-lift'} "
+        f"{dp['anti_braking_pct_kinematic']:.1f} %",
         f"  motion ratio {dp['motion_ratio']:.4f} (slope {dp['motion_ratio_slope']:+.3f} /m), "
         f"coil {dp['coil_rate'] / 1000:.2f} N/mm; wheel rate {dp['wheel_rate']:.0f} N/m vs "
         f"k MR^2 {dp['wheel_rate_closed_form']:.0f} N/m (preload term "
@@ -598,8 +665,10 @@ def summary_lines(dp: dict) -> list[str]:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("preset", nargs="?", default="sedan", help="vehicle preset or file")
     p.add_argument("--out", default="out/kc", help="report folder")
-    p.add_argument("--suspension", default="all", choices=TYPES + ("all",),
-                   help="which shipped front suspension (default: both)")
+    p.add_argument("--suspension", default="all",
+                   choices=("all",) + TYPES + tuple(SHIPPED.values()),
+                   help="a shipped hardpoint file by name, a type (its front file), or all "
+                   "(default: every shipped file, front and rear)")
     p.add_argument("--hardpoints", default=None, help="a hardpoint file instead (TOML)")
     p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE")
 
@@ -616,9 +685,9 @@ def main(args=None) -> int:
     if getattr(args, "hardpoints", None):
         sources = [args.hardpoints]
     elif args.suspension == "all":
-        sources = [SHIPPED[t] for t in TYPES]
+        sources = list(SHIPPED.values())
     else:
-        sources = [SHIPPED[args.suspension]]
+        sources = [args.suspension]
     for src in sources:
         rig = make_rig(src, params)
         files = write_report(rig, Path(args.out))
@@ -629,6 +698,7 @@ def main(args=None) -> int:
 
 
 __all__ = ["KCRig", "build_rig", "make_rig", "spring_setup", "design_motion_ratio",
+           "trim_bump_steer",
            "design_point", "bump_curves", "roll_curves", "write_report", "main",
            "add_arguments"]
 
