@@ -171,11 +171,15 @@ def test_params_validation(tmp_path):
 def test_compare_report(tmp_path):
     from vehicle.linkage import compare
 
-    path = compare.write_report(tmp_path, amplitudes=(0.02, 0.06))
+    path = compare.write_report(tmp_path, amplitudes=(0.02, 0.06), steady_turn=False)
     text = path.read_text()
     assert "NRMSE" in text and "Roll-centre migration" in text and "lane change" in text
-    assert compare.main(["sedan", "--out", str(tmp_path / "cli")]) == 0
-    assert (tmp_path / "cli" / "linkage_compare.md").stat().st_size > 1000
+    assert compare.main(["sedan", "--out", str(tmp_path / "cli"), "--no-steady-turn",
+                         "--front", "equivalent", "--rear", "double_wishbone"]) == 0
+    text = (tmp_path / "cli" / "linkage_compare.md").read_text()
+    assert "rear axle" in text and "front axle" not in text
+    with pytest.raises(SystemExit, match="at least one axle"):
+        compare.main(["sedan", "--out", str(tmp_path / "none"), "--front", "equivalent"])
 
 
 @pytest.mark.slow
@@ -188,9 +192,9 @@ def test_equivalent_model_fitted_from_the_rig_tracks_the_linkage_car_better(tmp_
 
     from vehicle.linkage.compare import write_report
 
-    md = write_report(tmp_path, amplitudes=(0.06,))
-    res = json.loads((tmp_path / "linkage_compare.json").read_text())["double_wishbone"]
-    for png in ("steady_double_wishbone.png", "roll_centre_double_wishbone.png"):
+    md = write_report(tmp_path, amplitudes=(0.06,), steady_turn=False)
+    res = json.loads((tmp_path / "linkage_compare.json").read_text())["dw_front_eq_rear"]
+    for png in ("steady_dw_front_eq_rear.png", "roll_centre_dw_front_eq_rear.png"):
         assert (tmp_path / png).stat().st_size > 5000
     assert "rig RC" in md.read_text()
     pl = res["runs"]["step_0.06"]["planar"]
@@ -198,3 +202,49 @@ def test_equivalent_model_fitted_from_the_rig_tracks_the_linkage_car_better(tmp_
         ground, rig = pl["planar_ground_rc"][ch]["nrmse"], pl["planar_rig_rc"][ch]["nrmse"]
         assert rig < ground, (ch, rig, ground)
         assert rig < 0.06 and ground < 0.07
+
+
+def _roll_gradient(ms, h, h_axis, k_roll):
+    """Closed-form steady roll per lateral acceleration [rad per m/s^2] of a sprung mass
+    ``ms`` with its CG ``h`` above the ground rolling about an axis ``h_axis`` high against
+    the roll stiffness ``k_roll`` (gravity's overturning term included)."""
+    arm = h - h_axis
+    return ms * arm / (k_roll - ms * GRAVITY * arm)
+
+
+@pytest.mark.slow
+def test_steady_turn_towards_the_limit_both_axles(tmp_path):
+    """ISO 4138 on the 40 m circle, both axles double wishbones, against the equivalent car.
+
+    * roll: the ratio of the linkage car's roll gradient (1-4 m/s^2) to the equivalent car's
+      equals the closed-form ratio for a roll axis through the rig's design roll centres
+      (at the sprung CG) against one on the ground, within 3 % (the roll centres migrate a
+      few mm over that range, the tyres' own roll compliance is in both cars);
+    * handling: understeer gradients within 10 % of each other, the highest lateral
+      acceleration on the circle within 5 %, and the planar model fitted from the rig
+      within 2 % of the linkage car's ay up to 4 m/s^2 (where the equivalent model holds);
+    * the report names where they part."""
+    from vehicle.derived import derive
+    from vehicle.linkage import compare
+
+    res = compare.run_pair("sedan", "double_wishbone", "double_wishbone", amplitudes=(0.04,))
+    st = res["steady_turn"]
+    eq, lk = st["equivalent"], st["linkage"]
+    p = load_preset("sedan")
+    d = derive(p, make_car("sedan").tyre)
+    ms, h = p["mass.sprung_mass"], p.cg_height
+    k = d.front.roll_stiffness_with_tyres + d.rear.roll_stiffness_with_tyres
+    zf, zr = res["planar_roll_centres"]
+    a_s = p["mass.cg_to_front_axle"]
+    h_axis = zf + (zr - zf) * a_s / p.wheelbase
+    assert 0.08 < h_axis < 0.11
+    expected = _roll_gradient(ms, h, h_axis, k) / _roll_gradient(ms, h, 0.0, k)
+    measured = lk["roll_gradient"] / eq["roll_gradient"]
+    assert measured == pytest.approx(expected, rel=0.03)
+    assert lk["understeer_gradient"] == pytest.approx(eq["understeer_gradient"], rel=0.10)
+    assert lk["max_ay"] == pytest.approx(eq["max_ay"], rel=0.05)
+    for row in st["planar"]["planar_rig_rc"]:
+        if row["ay"] <= 4.0:
+            assert abs(row["ay_error"]) < 0.02, row
+    md = compare.report_markdown(res)
+    assert "Steady turn towards the limit" in md and "first above 5 %" in md

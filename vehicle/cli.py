@@ -290,7 +290,8 @@ def main(argv=None) -> int:
     from vehicle.linkage import compare as linkage_compare
 
     p = sub.add_parser("linkage-compare",
-                       help="linkage front axle against the equivalent car (report)")
+                       help="linkage car (front and/or rear linkage) against the equivalent "
+                       "car (report)")
     linkage_compare.add_arguments(p)
     p.set_defaults(fn=linkage_compare.main)
     p = sub.add_parser("mjcf", help="write the composed MJCF of a car on a flat road")

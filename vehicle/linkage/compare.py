@@ -1,19 +1,32 @@
-"""The linkage-front car against its equivalent car: same vehicle file, same tyre callback,
-``suspension.front.type`` = "equivalent" vs a linkage.
+"""The linkage car against its equivalent car: same vehicle file, same tyre callback,
+``suspension.<axle>.type`` = "equivalent" vs a linkage on one or both axles.
 
-    vehicle linkage-compare [PRESET] --out DIR [--suspension double_wishbone|mcpherson|all]
+    vehicle linkage-compare [PRESET] --out DIR [--front double_wishbone|mcpherson|equivalent]
+                            [--rear double_wishbone|equivalent] [--no-steady-turn]
 
-Manoeuvres: the seed lane change (scenario lane_change_seed_80kmh) and a steady turn raised
-towards the limit: open-loop road-wheel step steers of increasing amplitude at 80 km/h
-(the step_steer_80kmh shape: t0 = 0.5 s, 0.4 rad/s, 4 s). Metrics: vehicle.correlation.
-compare on ay, yaw_rate, roll (reference: the equivalent car), plus the steady-state values
-(mean of the last second). The explanation column comes from the K&C rig: the roll curves
-(vehicle.linkage.kc.roll_curves) of the installed linkage give the kinematic roll-centre
-height and its lateral migration at the roll angle each run reached; the equivalent car's
-vertical slides put its front roll centre on the ground (and fixed), so the linkage's
-higher roll centre carries part of the front lateral load transfer through the links
-(jacking, less roll moment), and its migration with roll changes that share as the
-lateral acceleration rises.
+Manoeuvres:
+* the seed lane change (scenario lane_change_seed_80kmh);
+* open-loop road-wheel step steers of increasing amplitude at 80 km/h (the
+  step_steer_80kmh shape: t0 = 0.5 s, 0.4 rad/s, 4 s), steady values the mean of the last
+  second;
+* a steady turn raised towards the limit: ISO 4138 constant radius 40 m to the left
+  (scenario iso4138_r40_left: the speed ramped at 0.2 m/s^2 until the car leaves the
+  circle), evaluated by vehicle.manoeuvres.iso4138: understeer, roll and side-slip
+  gradients, the steer and roll against lateral acceleration in 0.5 m/s^2 bins, and the
+  highest lateral acceleration held on the circle.
+
+Metrics: vehicle.correlation.compare on ay, yaw_rate, roll (reference: the equivalent car).
+The explanation comes from the K&C rig: the roll curves (vehicle.linkage.kc.roll_curves) of
+each installed linkage axle give its kinematic roll-centre height and lateral migration at
+the roll angle a run reached; the equivalent car's vertical slides put its roll centres on
+the ground (and fixed), so a linkage axle's higher roll centre carries part of its lateral
+load transfer through the links (geometric, no roll moment), and its migration with roll
+changes that share as the lateral acceleration rises.
+
+The equivalent planar model fitted from the rig (vehicle.analytic.planar with the rig's
+design roll-centre heights of the linkage axles; an equivalent axle's stays on the ground)
+is driven by the linkage car's own steer and speed in every run and compared with it, next
+to the same model with both roll centres on the ground: where it holds and where it parts.
 """
 from __future__ import annotations
 
@@ -31,6 +44,21 @@ STEP_AMPLITUDES = (0.02, 0.04, 0.06, 0.08)     # rad road-wheel, at 80 km/h
 STEP_SPEED = 80.0 / 3.6
 STEP_DURATION = 4.0
 LANE_CHANGE = "lane_change_seed_80kmh"
+STEADY_TURN = "iso4138_r40_left"
+AXLES = ("front", "rear")
+EQUIVALENT = "equivalent"
+LINKAGE = "linkage"
+#: the steady turn: the two cars "part" where the linkage car's steer (or roll) at the
+#: same lateral acceleration differs from the equivalent car's by more than this fraction
+PART_THRESHOLD = 0.05
+
+
+def layout_overrides(front: str, rear: str) -> dict:
+    return {"suspension.front.type": front, "suspension.rear.type": rear}
+
+
+def layout_label(front: str, rear: str) -> str:
+    return f"{front} front, {rear} rear"
 
 
 def _step_run(sim, amplitude: float):
@@ -40,16 +68,19 @@ def _step_run(sim, amplitude: float):
     return sim.run(STEP_DURATION, cruise(STEP_SPEED, Step(amplitude, t0=0.5, rate=0.4)), 0.005)
 
 
-def run_pair(preset: str = "sedan", suspension: str = "double_wishbone",
-             amplitudes=STEP_AMPLITUDES, overrides=None) -> dict:
-    """Both cars through the lane change and the step steers; metrics per run."""
+def run_pair(preset: str = "sedan", front: str = "double_wishbone", rear: str = EQUIVALENT,
+             amplitudes=STEP_AMPLITUDES, overrides=None, steady_turn: bool = True) -> dict:
+    """Both cars through the lane change, the step steers and (``steady_turn``) the ISO 4138
+    r40 steady turn; metrics per run."""
     from vehicle.scenario import find_scenario, load_scenario
     from vehicle.simulate import Simulation, make_car
 
+    if front == EQUIVALENT and rear == EQUIVALENT:
+        raise ValueError("linkage-compare needs a linkage on at least one axle")
     sc = load_scenario(find_scenario(LANE_CHANGE))
     base = dict(overrides or {})
-    cars = {"equivalent": {**base, "suspension.front.type": "equivalent"},
-            suspension: {**base, "suspension.front.type": suspension}}
+    cars = {EQUIVALENT: {**base, **layout_overrides(EQUIVALENT, EQUIVALENT)},
+            LINKAGE: {**base, **layout_overrides(front, rear)}}
     sims = {k: Simulation(make_car(preset, ov), sc.road, sc.timestep) for k, ov in cars.items()}
     runs = {}
     for k, sim in sims.items():
@@ -58,53 +89,134 @@ def run_pair(preset: str = "sedan", suspension: str = "double_wishbone",
         runs[k] = {"lane_change": lc}
         for a in amplitudes:
             runs[k][f"step_{a:g}"] = _step_run(sim, a)
-    out = {"preset": preset, "suspension": suspension, "runs": {}}
-    for case in runs["equivalent"]:
-        ref, test = runs["equivalent"][case], runs[suspension][case]
+    lcar = sims[LINKAGE].cars[0]
+    out = {"preset": preset, "front": front, "rear": rear, "label": layout_label(front, rear),
+           "runs": {}, "roll_centre": {}}
+    for case in runs[EQUIVALENT]:
+        ref, test = runs[EQUIVALENT][case], runs[LINKAGE][case]
         m = compare(ref.channels, test.channels, CHANNELS)
         steady = {}
-        for k, r in (("equivalent", ref), (suspension, test)):
+        for k, r in ((EQUIVALENT, ref), (LINKAGE, test)):
             t = r["time"]
             sel = t >= t[-1] - 1.0
             steady[k] = {c: float(np.mean(r[c][sel])) for c in CHANNELS}
-            steady[k]["travel_fl"] = float(np.mean(r["travel_fl"][sel]))
-            steady[k]["travel_fr"] = float(np.mean(r["travel_fr"][sel]))
+            for corner in ("fl", "fr", "rl", "rr"):
+                steady[k][f"travel_{corner}"] = float(np.mean(r[f"travel_{corner}"][sel]))
             steady[k]["realtime_factor"] = float(r.meta["realtime_factor"])
             steady[k]["warnings"] = r.meta["mujoco_warnings"]
         out["runs"][case] = {"metrics": {c: m[c].as_dict() for c in CHANNELS},
                              "steady": steady}
-    out["roll_centre"] = roll_centre_migration(sims[suspension].cars[0].params,
-                                               sims[suspension].cars[0].tyre)
-    # the equivalent (planar) model fitted from the rig: the linkage's design roll-centre
-    # height in front (the rear axle is the equivalent one, roll centre on the ground),
-    # against the same model with both roll centres on the ground; both driven by the
-    # linkage car's own steer and speed, compared with the linkage car
-    from vehicle.correlation import planar_counterpart
-
-    lcar = sims[suspension].cars[0]
-    z_rc = out["roll_centre"]["design_height"]
-    for case, r in runs[suspension].items():
-        fits = {}
-        for label, rcs in (("planar_ground_rc", (0.0, 0.0)), ("planar_rig_rc", (z_rc, 0.0))):
-            pl = planar_counterpart(r, lcar.params, lcar.tyre, roll_centres=rcs)
-            fits[label] = {ch: mm.as_dict() for ch, mm in
-                           compare(r.channels, pl, ["ay", "yaw_rate"]).items()}
-        out["runs"][case]["planar"] = fits
+    for i, axle in enumerate(AXLES):
+        if (front, rear)[i] != EQUIVALENT:
+            out["roll_centre"][axle] = roll_centre_migration(lcar.params, lcar.tyre, i)
+    rcs = tuple(out["roll_centre"][a]["design_height"] if a in out["roll_centre"] else 0.0
+                for a in AXLES)
+    out["planar_roll_centres"] = list(rcs)
+    for case, r in runs[LINKAGE].items():
+        out["runs"][case]["planar"] = _planar_fits(r, lcar, rcs)
+    if steady_turn:
+        out["steady_turn"] = steady_turn_pair(preset, cars, lcar, rcs)
     return out
 
 
-def roll_centre_migration(params, tyre, max_deg: float = 4.0, points: int = 17) -> dict:
-    """Kinematic roll centre of the installed linkage against body roll (K&C rig)."""
+def _planar_fits(result, car, rcs) -> dict:
+    """NRMSE of the planar model (roll centres on the ground, and fitted from the rig)
+    driven by ``result``'s steer and speed, against ``result``."""
+    from vehicle.correlation import planar_counterpart
+
+    fits = {}
+    for label, pair in (("planar_ground_rc", (0.0, 0.0)), ("planar_rig_rc", rcs)):
+        pl = planar_counterpart(result, car.params, car.tyre, roll_centres=pair)
+        fits[label] = {ch: mm.as_dict() for ch, mm in
+                       compare(result.channels, pl, ["ay", "yaw_rate"]).items()}
+    return fits
+
+
+def steady_turn_pair(preset: str, cars: dict, lcar, rcs) -> dict:
+    """ISO 4138 r40 (left) for both cars; the planar models driven by the linkage car's
+    steer and speed, binned by its lateral acceleration."""
+    from vehicle.correlation import planar_counterpart
+    from vehicle.manoeuvres import iso4138
+    from vehicle.scenario import load_scenario
+
+    from vehicle.simulate import Simulation, make_car
+
+    sc = load_scenario(STEADY_TURN)
+    out, results = {}, {}
+    for k, ov in cars.items():
+        sim = Simulation(make_car(preset, ov), sc.road, sc.timestep)
+        sim.reset(speeds=sc.initial_speed, x0=sc.initial_x)
+        results[k] = sim.run(sc.duration, sc.driver(sim.cars[0].params), sc.output_interval)
+        ev = iso4138.evaluate(results[k], scenario=sc)
+        ev["realtime_factor"] = float(results[k].meta["realtime_factor"])
+        out[k] = ev
+    lk = results[LINKAGE]
+    ay = lk["ay"]
+    t = lk["time"]
+    ok = t >= 3.0
+    edges = np.arange(0.0, float(np.max(ay[ok])) + 1.0, 1.0)
+    planar = {}
+    for label, pair in (("planar_ground_rc", (0.0, 0.0)), ("planar_rig_rc", rcs)):
+        pl = planar_counterpart(lk, lcar.params, lcar.tyre, roll_centres=pair)
+        p_ay = np.interp(t, pl["time"], pl["ay"])
+        p_r = np.interp(t, pl["time"], pl["yaw_rate"])
+        rows = []
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            sel = ok & (ay >= lo) & (ay < hi)
+            if sel.sum() < 10:
+                continue
+            rows.append({"ay": float(np.mean(ay[sel])),
+                         "ay_error": float(np.mean(p_ay[sel]) / np.mean(ay[sel]) - 1),
+                         "yaw_rate_error": float(np.mean(p_r[sel]) / np.mean(lk["yaw_rate"][sel])
+                                                 - 1)})
+        planar[label] = rows
+    out["planar"] = planar
+    out["parting"] = _parting(out[EQUIVALENT]["curve"], out[LINKAGE]["curve"])
+    return out
+
+
+def _parting(eq_curve: list[dict], lk_curve: list[dict]) -> dict:
+    """Steer and roll of both cars at the same lateral acceleration (the linkage car's bins,
+    the equivalent car's curve interpolated); per quantity the first lateral acceleration
+    where their relative difference exceeds PART_THRESHOLD (None: nowhere), the largest
+    difference and the difference in the last bin (nearest the limit)."""
+    ay_eq = np.array([c["ay"] for c in eq_curve])
+    rows = []
+    for c in lk_curve:
+        if c["ay"] < 0.5 or c["ay"] > ay_eq.max():
+            continue
+        st = float(np.interp(c["ay"], ay_eq, [e["steer_deg"] for e in eq_curve]))
+        ro = float(np.interp(c["ay"], ay_eq, [e["roll_deg"] for e in eq_curve]))
+        rows.append({"ay": c["ay"], "steer_eq_deg": st, "steer_lk_deg": c["steer_deg"],
+                     "roll_eq_deg": ro, "roll_lk_deg": c["roll_deg"],
+                     "steer_diff": c["steer_deg"] / st - 1, "roll_diff": c["roll_deg"] / ro - 1})
+    out = {"rows": rows}
+    for key in ("steer", "roll"):
+        diffs = [r[f"{key}_diff"] for r in rows]
+        above = [r["ay"] for r, v in zip(rows, diffs) if abs(v) > PART_THRESHOLD]
+        i_max = int(np.argmax(np.abs(diffs))) if diffs else 0
+        out[key] = {"first_ay_above": above[0] if above else None,
+                    "max_diff": diffs[i_max] if diffs else 0.0,
+                    "max_diff_ay": rows[i_max]["ay"] if rows else 0.0,
+                    "limit_diff": diffs[-1] if diffs else 0.0,
+                    "limit_ay": rows[-1]["ay"] if rows else 0.0}
+    return out
+
+
+def roll_centre_migration(params, tyre, axle: int = 0, max_deg: float = 4.0,
+                          points: int = 17) -> dict:
+    """Kinematic roll centre of the installed linkage of ``axle`` against body roll (K&C
+    rig)."""
     from vehicle.linkage import kc
     from vehicle.linkage.car import axle_setup
 
-    s = axle_setup(params, tyre)
+    s = axle_setup(params, tyre, axle)
     rig = kc.KCRig(s.hp, params, tyre, s.spring)
     c = kc.roll_curves(rig, math.radians(max_deg), points)
     return {"roll": c["roll"].tolist(), "height": c["roll_centre_height"].tolist(),
             "lateral": c["roll_centre_lateral"].tolist(),
             "camber_left": c["camber_left"].tolist(), "camber_right": c["camber_right"].tolist(),
-            "design_height": float(s.design["roll_centre_height"]),
+            "design_height": float(s.design["roll_centre_height"]), "hardpoints": s.hp.name,
             "arm_rate": s.arm_rate, "steer_per_tie_rod": s.steer_per_tie_rod,
             "steer_map_error": s.steer_map_error,
             "coil_rate": s.spring.coil_rate, "upright_mass": s.hp.masses["upright"]}
@@ -115,44 +227,81 @@ def _rc_at(rc: dict, roll: float) -> tuple[float, float]:
             float(np.interp(abs(roll), rc["roll"], rc["lateral"])))
 
 
+def _pct(x) -> str:
+    return f"{100 * x:.2f} %"
+
+
 def _planar_table(result: dict) -> list[str]:
-    rows = ["", "The equivalent planar model against the linkage car (NRMSE; roll centres on "
-            "the ground, and the front one at the rig's design height "
-            f"{1000 * result['roll_centre']['design_height']:.1f} mm):", "",
+    z = result["planar_roll_centres"]
+    rows = ["", "## The equivalent planar model against the linkage car", "",
+            f"NRMSE; roll centres on the ground, and fitted from the rig (front "
+            f"{1000 * z[0]:.1f} mm, rear {1000 * z[1]:.1f} mm):", "",
             "| case | ay, ground RC | ay, rig RC | yaw rate, ground RC | yaw rate, rig RC |",
             "|---|---|---|---|---|"]
     for case, run in result["runs"].items():
-        pl = run.get("planar")
-        if not pl:
-            continue
-        g, f = pl["planar_ground_rc"], pl["planar_rig_rc"]
-        rows.append(f"| {case} | {100 * g['ay']['nrmse']:.2f} % | {100 * f['ay']['nrmse']:.2f} % "
-                    f"| {100 * g['yaw_rate']['nrmse']:.2f} % | "
-                    f"{100 * f['yaw_rate']['nrmse']:.2f} % |")
+        g, f = run["planar"]["planar_ground_rc"], run["planar"]["planar_rig_rc"]
+        rows.append(f"| {case} | {_pct(g['ay']['nrmse'])} | {_pct(f['ay']['nrmse'])} | "
+                    f"{_pct(g['yaw_rate']['nrmse'])} | {_pct(f['yaw_rate']['nrmse'])} |")
     return rows
 
 
+def _steady_turn_table(st: dict) -> list[str]:
+    eq, lk = st[EQUIVALENT], st[LINKAGE]
+    lines = ["", "## Steady turn towards the limit (ISO 4138, R = 40 m, left)", "",
+             "| | equivalent car | linkage car |", "|---|---|---|"]
+    for key, label, fmt in (("understeer_gradient_deg_per_g", "understeer gradient, 1-4 m/s2 "
+                             "[deg/g]", "{:.2f}"),
+                            ("understeer_gradient_at_6_deg_per_g", "local understeer gradient "
+                             "at 6 m/s2 [deg/g]", "{:.2f}"),
+                            ("roll_gradient_deg_per_g", "roll gradient [deg/g]", "{:.2f}"),
+                            ("side_slip_gradient_deg_per_g", "side-slip gradient [deg/g]",
+                             "{:.2f}"),
+                            ("max_ay", "highest lateral acceleration on the circle [m/s2]",
+                             "{:.2f}"),
+                            ("realtime_factor", "real-time factor of the run", "{:.0f}")):
+        lines.append(f"| {label} | {fmt.format(eq[key])} | {fmt.format(lk[key])} |")
+    lines += ["", "Steer and roll at the same lateral acceleration (linkage car's bins):", "",
+              "| ay [m/s2] | steer eq / lk [deg] | difference | roll eq / lk [deg] | "
+              "difference |", "|---|---|---|---|---|"]
+    for r in st["parting"]["rows"]:
+        lines.append(f"| {r['ay']:.2f} | {r['steer_eq_deg']:.3f} / {r['steer_lk_deg']:.3f} | "
+                     f"{100 * r['steer_diff']:+.1f} % | {r['roll_eq_deg']:.2f} / "
+                     f"{r['roll_lk_deg']:.2f} | {100 * r['roll_diff']:+.1f} % |")
+    lines += ["", "The planar model driven by the linkage car's steer and speed on the circle "
+              "(relative error of its mean in 1 m/s2 bins of the linkage car's ay):", "",
+              "| ay [m/s2] | ay error, ground RC | ay error, rig RC | yaw rate error, ground "
+              "RC | yaw rate error, rig RC |", "|---|---|---|---|---|"]
+    for g, f in zip(st["planar"]["planar_ground_rc"], st["planar"]["planar_rig_rc"]):
+        lines.append(f"| {g['ay']:.2f} | {100 * g['ay_error']:+.2f} % | "
+                     f"{100 * f['ay_error']:+.2f} % | {100 * g['yaw_rate_error']:+.2f} % | "
+                     f"{100 * f['yaw_rate_error']:+.2f} % |")
+    return lines
+
+
 def report_markdown(result: dict) -> str:
-    """The comparison as Markdown (tables of NRMSE, steady values, roll centre)."""
-    sus = result["suspension"]
-    rc = result["roll_centre"]
+    """The comparison as Markdown (tables of NRMSE, steady values, roll centres)."""
+    rcs = result["roll_centre"]
     dg, mm = 180 / math.pi, 1000.0
-    lines = [f"# {result['preset']}: {sus} front vs equivalent front", "",
-             "Reference: the equivalent car (vertical slides, front roll centre on the ground). "
+    lines = [f"# {result['preset']}: {result['label']} vs the equivalent car", "",
+             "Reference: the equivalent car (vertical slides, roll centres on the ground). "
              "Same vehicle file, tyre and callback; the linkage corners carry the same total "
-             "mass, wheel rate, damping, bar and static loads (vehicle.linkage.car).", "",
-             f"Linkage at design: kinematic roll centre {rc['design_height'] * mm:.1f} mm, "
-             f"coil {rc['coil_rate'] / 1000:.1f} N/mm, arm rate {rc['arm_rate']:.3f} rad/m, "
-             f"steering {rc['steer_per_tie_rod'] / mm:.2f} rad per mm of tie rod (map error "
-             f"{rc['steer_map_error']:.1e} rad).", "",
-             "## NRMSE (normalised by the equivalent car's peak) and steady values", "",
-             "| run | NRMSE ay | NRMSE yaw rate | NRMSE roll | ay eq / lk [m/s2] | "
-             "yaw rate eq / lk [rad/s] | roll eq / lk [deg] | RC height / lateral at that "
-             "roll [mm] |",
-             "|---|---|---|---|---|---|---|---|"]
+             "mass, wheel rate, damping, bar and static loads (vehicle.linkage.car).", ""]
+    for axle, rc in rcs.items():
+        steer = (f", steering {abs(rc['steer_per_tie_rod']) * dg / mm:.3f} deg of road-wheel "
+                 f"angle per mm of tie rod (map error {rc['steer_map_error']:.1e} rad)"
+                 if axle == "front" else "")
+        lines.append(f"* {axle} linkage {rc['hardpoints']} at design: kinematic roll centre "
+                     f"{rc['design_height'] * mm:.1f} mm, coil {rc['coil_rate'] / 1000:.1f} "
+                     f"N/mm, arm rate {rc['arm_rate']:.3f} rad/m{steer}.")
+    first = next(iter(rcs))
+    lines += ["", "## NRMSE (normalised by the equivalent car's peak) and steady values", "",
+              "| run | NRMSE ay | NRMSE yaw rate | NRMSE roll | ay eq / lk [m/s2] | "
+              "yaw rate eq / lk [rad/s] | roll eq / lk [deg] | "
+              f"{first} RC height / lateral at that roll [mm] |",
+              "|---|---|---|---|---|---|---|---|"]
     for case, r in result["runs"].items():
         m, st = r["metrics"], r["steady"]
-        eq, lk = st["equivalent"], st[sus]
+        eq, lk = st[EQUIVALENT], st[LINKAGE]
         if case == "lane_change":
             roll_pk = m["roll"]["peak_test"]
             vals = (m["ay"]["peak_ref"], m["ay"]["peak_test"], m["yaw_rate"]["peak_ref"],
@@ -163,107 +312,152 @@ def report_markdown(result: dict) -> str:
             vals = (eq["ay"], lk["ay"], eq["yaw_rate"], lk["yaw_rate"], eq["roll"] * dg,
                     lk["roll"] * dg)
             label = f"step {case[5:]} rad (steady)"
-        h, y = _rc_at(rc, roll_pk)
+        h, y = _rc_at(rcs[first], roll_pk)
         lines.append(f"| {label} | {m['ay']['nrmse']:.3f} | {m['yaw_rate']['nrmse']:.3f} | "
                      f"{m['roll']['nrmse']:.3f} | {vals[0]:.2f} / {vals[1]:.2f} | "
                      f"{vals[2]:.4f} / {vals[3]:.4f} | {vals[4]:.2f} / {vals[5]:.2f} | "
                      f"{h * mm:.0f} / {y * mm:+.0f} |")
-    lines += ["", "## Roll-centre migration (K&C rig, body roll, right side down +)", "",
-              "| roll [deg] | RC height [mm] | RC lateral [mm] | camber L / R [deg] |",
-              "|---|---|---|---|"]
-    for i in range(0, len(rc["roll"]), 2):
-        if rc["roll"][i] < -1e-9:
-            continue
-        lines.append(f"| {rc['roll'][i] * dg:.1f} | {rc['height'][i] * mm:.1f} | "
-                     f"{rc['lateral'][i] * mm:+.1f} | {rc['camber_left'][i] * dg:+.2f} / "
-                     f"{rc['camber_right'][i] * dg:+.2f} |")
+    for axle, rc in rcs.items():
+        lines += ["", f"## Roll-centre migration, {axle} axle (K&C rig, body roll, right side "
+                  "down +)", "", "| roll [deg] | RC height [mm] | RC lateral [mm] | "
+                  "camber L / R [deg] |", "|---|---|---|---|"]
+        for i in range(0, len(rc["roll"]), 2):
+            if rc["roll"][i] < -1e-9:
+                continue
+            lines.append(f"| {rc['roll'][i] * dg:.1f} | {rc['height'][i] * mm:.1f} | "
+                         f"{rc['lateral'][i] * mm:+.1f} | {rc['camber_left'][i] * dg:+.2f} / "
+                         f"{rc['camber_right'][i] * dg:+.2f} |")
     lines += _planar_table(result)
-    lines += ["", "## Where they part", "",
-              _diagnosis(result), ""]
+    if "steady_turn" in result:
+        lines += _steady_turn_table(result["steady_turn"])
+    lines += ["", "## Where they part", "", _diagnosis(result), ""]
     return "\n".join(lines)
 
 
 def _diagnosis(result: dict) -> str:
-    sus = result["suspension"]
-    rc = result["roll_centre"]
+    rcs = result["roll_centre"]
     mm = 1000.0
+    first = next(iter(rcs))
     lc = result["runs"]["lane_change"]["metrics"]
     steps = [(k, r) for k, r in result["runs"].items() if k.startswith("step_")]
     rows = []
     for k, r in steps:
-        eq, lk = r["steady"]["equivalent"], r["steady"][sus]
-        h, _ = _rc_at(rc, lk["roll"])
+        eq, lk = r["steady"][EQUIVALENT], r["steady"][LINKAGE]
+        h, _ = _rc_at(rcs[first], lk["roll"])
         rows.append((eq["ay"], 1 - lk["roll"] / eq["roll"], h, lk["yaw_rate"] / eq["yaw_rate"] - 1))
-    trend = " -> ".join(f"{100 * d:.1f} % at {ay:.1f} m/s2 (RC {h * mm:.0f} mm)"
+    trend = " -> ".join(f"{100 * d:.1f} % at {ay:.1f} m/s2 ({first} RC {h * mm:.0f} mm)"
                         for ay, d, h, _ in rows)
     yaw = " -> ".join(f"{100 * y:+.1f} %" for *_, y in rows)
-    return (f"Lateral acceleration and yaw rate agree closely in the lane change (NRMSE ay "
+    heights = ", ".join(f"{a} {rc['design_height'] * mm:.0f} mm" for a, rc in rcs.items())
+    text = (f"Lateral acceleration and yaw rate agree closely in the lane change (NRMSE ay "
             f"{lc['ay']['nrmse']:.3f}, yaw rate {lc['yaw_rate']['nrmse']:.3f}): same tyres, "
-            "steer map, wheel rates and bar. Roll is where they part: the equivalent car's "
-            f"front roll centre is on the ground, the {sus}'s is "
-            f"{rc['design_height'] * mm:.0f} mm high at design, so part of the front lateral "
-            "load transfer goes through the links (geometric, no roll) instead of the springs. "
-            f"Roll deficit of the linkage car in the step steers: {trend}: it follows the "
-            "kinematic roll-centre height, which migrates down and sideways with roll "
-            "(table above), so the deficit shrinks where the roll centre falls. Towards the "
-            f"limit the yaw-rate gap ({yaw}) opens as well: the front's larger geometric "
-            "load transfer and its camber change in roll (the slides have none) cost front "
-            "grip, i.e. the linkage car understeers slightly more.")
+            "steer, wheel rates and bars. Roll is where they part: the equivalent car's roll "
+            f"centres are on the ground, the linkage's are high at design ({heights}), so "
+            "part of the lateral load transfer goes through the links (geometric, no roll) "
+            "instead of the springs. Roll deficit of the linkage car in the step steers: "
+            f"{trend}: it follows the kinematic roll-centre height, which migrates down and "
+            "sideways with roll (tables above). Yaw-rate difference in the step steers: "
+            f"{yaw}.")
+    st = result.get("steady_turn")
+    if st:
+        p = st["parting"]
+        eq, lk = st[EQUIVALENT], st[LINKAGE]
+        def part(q):
+            first = (f"first above {100 * PART_THRESHOLD:.0f} % at {q['first_ay_above']:.1f} "
+                     "m/s2" if q["first_ay_above"] is not None else
+                     f"never above {100 * PART_THRESHOLD:.0f} %")
+            return (f"{first}, at most {100 * q['max_diff']:+.1f} % (at {q['max_diff_ay']:.1f} "
+                    f"m/s2), {100 * q['limit_diff']:+.1f} % in the last bin "
+                    f"({q['limit_ay']:.1f} m/s2)")
+
+        text += (" On the 40 m circle (ISO 4138) the understeer gradients are "
+                 f"{eq['understeer_gradient_deg_per_g']:.2f} and "
+                 f"{lk['understeer_gradient_deg_per_g']:.2f} deg/g (equivalent / linkage), "
+                 f"the roll gradients {eq['roll_gradient_deg_per_g']:.2f} and "
+                 f"{lk['roll_gradient_deg_per_g']:.2f} deg/g, the highest lateral acceleration "
+                 f"{eq['max_ay']:.2f} and {lk['max_ay']:.2f} m/s2. Steer at equal lateral "
+                 f"acceleration: {part(p['steer'])}; roll: {part(p['roll'])}.")
+    return text
 
 
-def _plots(res: dict, out: Path) -> list[Path]:
-    """Steady-state ay, yaw rate and roll against steer for both cars; the roll-centre
-    migration of the linkage against body roll."""
+def _plots(res: dict, out: Path, tag: str) -> list[Path]:
+    """Steady-state ay, yaw rate and roll against steer in the step steers; steer and roll
+    against ay on the circle; the roll-centre migration of each linkage axle."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    sus = res["suspension"]
     steps = sorted((float(k[5:]), v) for k, v in res["runs"].items() if k.startswith("step_"))
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), dpi=100)
     for ax, ch, scale, unit in zip(axes, ("ay", "yaw_rate", "roll"), (1.0, 180 / math.pi,
                                                                        180 / math.pi),
                                    ("m/s^2", "deg/s", "deg")):
-        for car, style in (("equivalent", "ko-"), (sus, "rs--")):
+        for car, style in ((EQUIVALENT, "ko-"), (LINKAGE, "rs--")):
             ax.plot([a for a, _ in steps], [scale * v["steady"][car][ch] for _, v in steps],
                     style, label=car)
         ax.set_xlabel("road-wheel steer [rad]")
         ax.set_ylabel(f"steady {ch} [{unit}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend()
-    fig.suptitle(f"step steers at {STEP_SPEED * 3.6:.0f} km/h: equivalent car vs {sus}")
+    fig.suptitle(f"step steers at {STEP_SPEED * 3.6:.0f} km/h: equivalent car vs {res['label']}")
     fig.tight_layout()
-    p1 = out / f"steady_{sus}.png"
-    fig.savefig(p1)
+    paths = [out / f"steady_{tag}.png"]
+    fig.savefig(paths[-1])
     plt.close(fig)
-    rc = res["roll_centre"]
+    if "steady_turn" in res:
+        st = res["steady_turn"]
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), dpi=100)
+        for car, style in ((EQUIVALENT, "ko-"), (LINKAGE, "rs--")):
+            c = st[car]["curve"]
+            axes[0].plot([r["ay"] for r in c], [r["steer_deg"] for r in c], style, label=car)
+            axes[1].plot([r["ay"] for r in c], [r["roll_deg"] for r in c], style, label=car)
+        for ax, lab in zip(axes, ("road-wheel steer [deg]", "roll [deg]")):
+            ax.set_xlabel("lateral acceleration [m/s^2]")
+            ax.set_ylabel(lab)
+            ax.grid(True, alpha=0.3)
+        axes[0].legend()
+        fig.suptitle(f"ISO 4138, R = 40 m: equivalent car vs {res['label']}")
+        fig.tight_layout()
+        paths.append(out / f"steady_turn_{tag}.png")
+        fig.savefig(paths[-1])
+        plt.close(fig)
     fig, ax = plt.subplots(figsize=(5, 3.6), dpi=100)
-    ax.plot(np.degrees(rc["roll"]), 1000 * np.asarray(rc["height"]), "b-", label="height")
-    ax.plot(np.degrees(rc["roll"]), 1000 * np.asarray(rc["lateral"]), "g--", label="lateral")
+    for (axle, rc), color in zip(res["roll_centre"].items(), ("b", "m")):
+        ax.plot(np.degrees(rc["roll"]), 1000 * np.asarray(rc["height"]), f"{color}-",
+                label=f"{axle} height")
+        ax.plot(np.degrees(rc["roll"]), 1000 * np.asarray(rc["lateral"]), f"{color}--",
+                label=f"{axle} lateral")
     ax.set_xlabel("body roll [deg]")
     ax.set_ylabel("roll centre [mm]")
     ax.grid(True, alpha=0.3)
-    ax.legend()
-    ax.set_title(f"{sus}: kinematic roll centre (K&C rig)")
+    ax.legend(fontsize=7)
+    ax.set_title("kinematic roll centre (K&C rig)")
     fig.tight_layout()
-    p2 = out / f"roll_centre_{sus}.png"
-    fig.savefig(p2)
+    paths.append(out / f"roll_centre_{tag}.png")
+    fig.savefig(paths[-1])
     plt.close(fig)
-    return [p1, p2]
+    return paths
 
 
-def write_report(out: str | Path, preset: str = "sedan", suspensions=("double_wishbone",),
-                 amplitudes=STEP_AMPLITUDES) -> Path:
-    """Run the comparison(s) and write ``linkage_compare.md`` (and ``.json``) in ``out``."""
+def layout_tag(front: str, rear: str) -> str:
+    short = {"double_wishbone": "dw", "mcpherson": "mcp", EQUIVALENT: "eq"}
+    return f"{short.get(front, front)}_front_{short.get(rear, rear)}_rear"
+
+
+def write_report(out: str | Path, preset: str = "sedan", layouts=(("double_wishbone",
+                 EQUIVALENT),), amplitudes=STEP_AMPLITUDES, steady_turn: bool = True) -> Path:
+    """Run the comparison of each (front, rear) layout and write ``linkage_compare.md``
+    (and ``.json``, keyed by layout tag) with its plots in ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     texts, data = [], {}
-    for sus in suspensions:
-        res = run_pair(preset, sus, amplitudes)
-        data[sus] = res
+    for front, rear in layouts:
+        res = run_pair(preset, front, rear, amplitudes, steady_turn=steady_turn)
+        tag = layout_tag(front, rear)
+        data[tag] = res
         texts.append(report_markdown(res))
-        pngs = _plots(res, out)
+        pngs = _plots(res, out, tag)
         texts.append("\n".join(f"![{p.stem}]({p.name})" for p in pngs))
     path = out / "linkage_compare.md"
     path.write_text("\n\n".join(texts))
@@ -274,8 +468,13 @@ def write_report(out: str | Path, preset: str = "sedan", suspensions=("double_wi
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("preset", nargs="?", default="sedan")
     p.add_argument("--out", default="out/linkage_compare")
-    p.add_argument("--suspension", default="double_wishbone",
-                   choices=("double_wishbone", "mcpherson", "all"))
+    p.add_argument("--front", default="double_wishbone",
+                   choices=("double_wishbone", "mcpherson", EQUIVALENT, "all"),
+                   help="front axle of the linkage car (all: double_wishbone and mcpherson)")
+    p.add_argument("--rear", default=EQUIVALENT, choices=("double_wishbone", EQUIVALENT),
+                   help="rear axle of the linkage car")
+    p.add_argument("--no-steady-turn", action="store_true",
+                   help="skip the ISO 4138 r40 steady turn (2 x 72 s simulated)")
 
 
 def main(args=None) -> int:
@@ -285,15 +484,19 @@ def main(args=None) -> int:
                                      description=__doc__.split("\n\n")[0])
         add_arguments(ap)
         args = ap.parse_args(args)
-    sus = ("double_wishbone", "mcpherson") if args.suspension == "all" else (args.suspension,)
-    path = write_report(args.out, args.preset, sus)
+    fronts = ("double_wishbone", "mcpherson") if args.front == "all" else (args.front,)
+    try:
+        path = write_report(args.out, args.preset, [(f, args.rear) for f in fronts],
+                            steady_turn=not args.no_steady_turn)
+    except ValueError as exc:
+        raise SystemExit(f"vehicle linkage-compare: {exc}") from None
     print(path.read_text())
     print(f"  {path}")
     return 0
 
 
 __all__ = ["run_pair", "roll_centre_migration", "report_markdown", "write_report", "main",
-           "add_arguments"]
+           "add_arguments", "steady_turn_pair", "layout_overrides", "layout_tag"]
 
 if __name__ == "__main__":  # python -m vehicle.linkage.compare sedan --out DIR
     raise SystemExit(main())
