@@ -8,6 +8,10 @@ the rig against the vehicle file):
   installed preload F_s the exact form is k MR^2 + F_s dMR/ds: 1 %;
 * pad load at design = the sedan's sprung corner load (the spring preload through MR);
 * roll stiffness = k_w t^2 / 2 (vehicle.conventions), 2 %;
+* link compliance: the rig's first-order prediction (rigid link forces over the link
+  stiffnesses, closed at those lengths) against the compliant rig -- the links as the car's
+  springs -- settled under mj_step with the same contact-patch force: toe and camber
+  within 2 % (the solver's residual softness of the remaining closures);
 * force method = kinematic method for the roll centre (lateral force at the patch) and the
   braking anti-pitch (anti-dive in front, anti-lift at the rear; braking force at the
   patch), by virtual work: 1 mm and 0.5 %-points.
@@ -167,3 +171,48 @@ def test_cli_writes_csv_and_png(tmp_path):
             "motion_ratio", "wheel_rate", "roll_centre_height"} <= set(rows[0])
     assert (tmp_path / "sedan_dw_rear_bump.png").read_bytes()[:4] == b"\x89PNG"
     assert float(rows[0]["travel"]) == pytest.approx(-0.1)     # the rear rebound clearance
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_link_compliance_matches_the_compliant_rig_under_mj_step(installed, sedan, kind):
+    import mujoco
+
+    p, tyre = sedan
+    rigid = installed[kind]
+    assert rigid.hp.compliance["tie_rod"] > 0
+    force = 3000.0                              # N towards the centreline, both wheels
+    loads = [np.array([0, -c.side * force, 0]) for c in rigid.ids]
+    pred = rigid.link_compliance(loads)
+    rig = kc.KCRig(rigid.hp, p, tyre, rigid.spring, compliant=True)
+    m, d = rig.m, rig.d
+
+    def settle(applied):
+        rig.reset()
+        d.qvel[:] = 0
+        for _ in range(1500):
+            d.qfrc_applied[:] = 0
+            if applied:
+                for k, c in enumerate(rig.ids):
+                    point = rig.measure()[k]["contact"] + rig.origin
+                    mujoco.mj_applyFT(m, d, loads[k], np.zeros(3), point, c.upright,
+                                      d.qfrc_applied)
+            mujoco.mj_step(m, d)
+        assert np.max(np.abs(d.qvel)) < 1e-5                # settled
+        return rig.measure()
+
+    free, loaded = settle(False), settle(True)
+    for k in range(2):
+        for key in ("toe", "camber"):
+            measured = loaded[k][key] - free[k][key]
+            assert abs(pred[k][key]) > 2e-5, key               # a real yield (> 0.001 deg)
+            assert measured == pytest.approx(pred[k][key], rel=0.02), (k, key)
+
+
+def test_rigid_links_give_zero_compliance(sedan):
+    import dataclasses
+
+    p, tyre = sedan
+    hp = dataclasses.replace(kc.load_hardpoints("sedan_dw_front"), compliance={})
+    rig = kc.KCRig(hp, p, tyre, kc.spring_setup(hp, p, tyre))
+    out = rig.link_compliance([np.array([0, -1000.0, 0]), np.array([0, 1000.0, 0])])
+    assert all(abs(o["toe"]) < 1e-12 and abs(o["camber"]) < 1e-12 for o in out)

@@ -5,7 +5,8 @@ Layouts: double wishbone or MacPherson in front, double wishbone at the rear, an
 wishbones on both axles. Checks: static equilibrium at design ride height (sum Fz = m g,
 0.5 %; ride height and travel within 5 mm), total mass equal to the equivalent car's,
 steering to the commanded road-wheel angle (1 %, the fitted map and the constraint
-softness) and the rear toe held at design, 1 s of random inputs without a MuJoCo warning,
+softness) and the rear toe held at design at rest, the compliance steer of each wheel in a
+turn against the K&C rig's link compliance, 1 s of random inputs without a MuJoCo warning,
 the seed lane change without divergence and close to the equivalent car, mirrored step
 steers giving mirrored responses, parameter validation, and the comparison report.
 """
@@ -79,17 +80,44 @@ def test_steers_to_commanded_angle(sims, kind, angle):
         assert abs(_upright_steer(sim, corner)) < 2e-4, corner
 
 
-@pytest.mark.parametrize("kind", ("dw_rear", "dw_both"))
-def test_rear_toe_link_holds_in_a_turn(sims, kind):
-    """A 0.06 rad step steer at 80 km/h (~6 m/s^2): the rear linkage wheels steer only
-    by the toe link's constraint softness, < 1 mrad, against their ~0.01 rad slip angles."""
+@pytest.mark.parametrize("kind", ("dw_both", "mcpherson"))
+def test_compliance_steer_in_a_turn_matches_the_rig(sims, kind):
+    """A 0.03 rad step steer at 80 km/h (~4 m/s^2): each wheel's compliance steer in the car
+    (upright heading less its own heading at rest and less the rigid linkage's heading at
+    the car's wheel travels and tie-rod lengths, both from the K&C rig's exact closure)
+    against the rig's first-order link compliance at that pose under the wheel's own steady
+    tyre force Fy and aligning moment Mz (vehicle.linkage.kc.KCRig.link_compliance). 20 %:
+    the rig ignores the load-transfer change of the static link forces and the steer
+    rotation of the tyre force."""
     from vehicle.drivers import Step, cruise
+    from vehicle.linkage import kc
+    from vehicle.linkage.car import axle_setup
 
     sim = sims[kind]
+    car = sim.cars[0]
+    sim.reset()
+    sim.run(1.0, Driver())
+    rest = {c: _upright_steer(sim, c) for c in CORNERS}
     sim.reset(speeds=80 / 3.6)
-    sim.run(2.5, cruise(80 / 3.6, Step(0.06, t0=0.5, rate=0.4)))
-    for corner in ("rl", "rr"):
-        assert abs(_upright_steer(sim, corner)) < 1e-3, corner
+    r = sim.run(4.0, cruise(80 / 3.6, Step(0.03, t0=0.5, rate=0.4)))
+    assert 3.5 < r["ay"][-1] < 4.5
+    for axle, corners in ((0, ("fl", "fr")), (1, ("rl", "rr"))):
+        if car.params.axles[axle].type == "equivalent":
+            continue
+        s = axle_setup(car.params, car.tyre, axle)
+        rig = kc.KCRig(s.hp, car.params, car.tyre, s.spring)
+        dl = [np.polyval(list(s.steer_map[k][::-1]) + [0.0], r[f"steer_{c}"][-1])
+              if axle == 0 else 0.0 for k, c in enumerate(corners)]
+        rig.set_travel(*(r[f"travel_{c}"][-1] for c in corners), tie_rod=dl)
+        rigid = rig.measure()
+        forces = [np.array([0.0, r[f"fy_{c}"][-1], 0.0]) for c in corners]
+        torques = [np.array([0.0, 0.0, r[f"mz_{c}"][-1]]) for c in corners]
+        pred = rig.link_compliance(forces, torques)
+        for k, c in enumerate(corners):
+            measured = _upright_steer(sim, c) - rest[c] - rigid[k]["steer"]
+            expected = -rig.ids[k].side * pred[k]["toe"]        # steer = -side * toe
+            assert abs(expected) > 2e-4, c                       # a real yield (> 0.01 deg)
+            assert measured == pytest.approx(expected, rel=0.20), c
 
 
 @pytest.mark.parametrize("kind", ("dw_both",))

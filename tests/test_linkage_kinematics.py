@@ -105,6 +105,22 @@ def test_hardpoint_errors(tmp_path):
     bad["hardpoints"]["lower_ball"][1] *= -1
     with pytest.raises(hardpoints.HardpointError, match="left"):
         hardpoints.from_dict(bad)
+    bad = copy.deepcopy(raw)
+    bad["compliance"]["upper_arm"] = 1e6
+    with pytest.raises(hardpoints.HardpointError, match="unknown compliance key.*upper_link"):
+        hardpoints.from_dict(bad)
+    bad = copy.deepcopy(raw)
+    bad["compliance"]["tie_rod"] = -3e6
+    with pytest.raises(hardpoints.HardpointError, match="compliance.tie_rod must be a positive"):
+        hardpoints.from_dict(bad)
+    bad = copy.deepcopy(_raw(MCP_FRONT))
+    bad["compliance"]["upper_link"] = 1e6        # a MacPherson has no upper arm
+    with pytest.raises(hardpoints.HardpointError, match="for mcpherson"):
+        hardpoints.from_dict(bad)
+    bad = copy.deepcopy(raw)
+    bad["meta"]["axle"] = "middle"
+    with pytest.raises(hardpoints.HardpointError, match="meta.axle"):
+        hardpoints.from_dict(bad)
     bad = copy.deepcopy(_raw(MCP_FRONT))
     bad["hardpoints"]["spring_lower"][0] += 0.01
     with pytest.raises(hardpoints.HardpointError, match="strut axis"):

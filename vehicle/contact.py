@@ -77,13 +77,13 @@ H_WP, H_TP, H_NTP, H_CAR, H_CMD, H_ROAD, H_OUT, H_NOUT = range(15, 23)
 HEADER = 32            # the per-wheel int rows start here
 # per-wheel int row
 WI_UPRIGHT, WI_WHEEL, WI_ROOT, WI_SPIN_DOF, WI_ACT, WI_CTRL_X, WI_CTRL_Y, WI_DRIVE, \
-    WI_STEER_EQ, WI_CAR, WI_SIDE, WI_MODEL = range(12)
-NWI = 12
+    WI_STEER_ADR, WI_CAR, WI_SIDE, WI_MODEL, WI_STEER_ADR2 = range(13)
+NWI = 13
 # per-wheel float row
 (WP_R0, WP_KZ, WP_CZ, WP_DRIVE_SPLIT, WP_BRAKE_SPLIT, WP_CLOW, WP_VLOW, WP_TRANSIENT,
  WP_SIGK, WP_SIGA, WP_KLIN, WP_ALIN, WP_CX, WP_CY, WP_NPTS, WP_THMAX, WP_KR,
- WP_STEER_C1, WP_STEER_C2, WP_STEER_C3, WP_STEER_C4, WP_STEER_C5) = range(22)
-NWP = 22
+ WP_STEER_C1, WP_STEER_C2, WP_STEER_C3, WP_STEER_C4, WP_STEER_C5, WP_STEER_OFFSET) = range(23)
+NWP = 23
 #: steer map of an equivalent corner: eq_data[0] = delta (its steer hinge's angle)
 STEER_MAP_IDENTITY = (1.0, 0.0, 0.0, 0.0, 0.0)
 # per-car float row
@@ -280,17 +280,22 @@ def _car_commands(t, dbuf, mbuf, iw, fw):
             row = HEADER + w * NWI
             if iw[row + WI_CAR] != c:
                 continue
-            eq = iw[row + WI_STEER_EQ]
+            adr = iw[row + WI_STEER_ADR]
             delta = 0.0
-            if eq >= 0:
+            if adr >= 0:
                 side = iw[row + WI_SIDE]
                 ideal = math.atan(L * ts / (L - side * half_t * ts))
                 delta = steer + ack * (ideal - steer)
-                # the corner's steer map: eq_data[0] = c1 delta + ... + c5 delta^5
-                # (identity for a steer hinge, tie-rod length for a linkage corner)
+                # the corner's steer target: offset + c1 delta + ... + c5 delta^5 (a steer
+                # hinge's eq_data[0] = delta; a linkage tie rod's length change, into its
+                # equality datum or, for a compliant tie rod, its spring length)
                 pw = wp + w * NWP + WP_STEER_C1
-                mbuf[iw[H_EQDATA] + eq * iw[H_EQSTRIDE]] = delta * (fw[pw] + delta * (
+                target = fw[wp + w * NWP + WP_STEER_OFFSET] + delta * (fw[pw] + delta * (
                     fw[pw + 1] + delta * (fw[pw + 2] + delta * (fw[pw + 3] + delta * fw[pw + 4]))))
+                mbuf[adr] = target
+                adr2 = iw[row + WI_STEER_ADR2]
+                if adr2 >= 0:
+                    mbuf[adr2] = target
             tq = drive * fw[wp + w * NWP + WP_DRIVE_SPLIT]
             dbuf[iw[H_CTRL] + iw[row + WI_DRIVE]] = tq
             tb = brake * fw[wp + w * NWP + WP_BRAKE_SPLIT]
@@ -568,10 +573,17 @@ class WheelBinding:
     """Indices of one wheel in the compiled model (built by vehicle.simulate)."""
 
     __slots__ = ("car", "corner", "side", "axle", "upright", "wheel", "root", "spin_dof",
-                 "act_adr", "ctrl_x", "ctrl_y", "drive", "steer_eq", "steer_map")
+                 "act_adr", "ctrl_x", "ctrl_y", "drive", "steer_eq", "steer_map",
+                 "steer_tendon", "steer_offset")
 
     def __init__(self, **kw):
+        """``steer_eq``: the equality whose ``eq_data[0]`` the steer sets (-1: none), or
+        ``steer_tendon``: the tendon whose spring length (both ends of its dead band) it
+        sets (-1: none); the value is ``steer_offset`` + the ``steer_map`` polynomial of
+        the road-wheel angle."""
         self.steer_map = STEER_MAP_IDENTITY
+        self.steer_eq = self.steer_tendon = -1
+        self.steer_offset = 0.0
         for k, v in kw.items():
             setattr(self, k, v)
 
@@ -596,7 +608,8 @@ class TyrePipeline:
         d_arrays = [data.xpos, data.xmat, data.xipos, data.cvel, data.subtree_com, data.qvel,
                     data.act, data.ctrl, data.xfrc_applied]
         self._dbuf, doff = _span_view(d_arrays, data)
-        self._mbuf, moff = _span_view([model.eq_data, model.dof_frictionloss], model)
+        self._mbuf, moff = _span_view([model.eq_data, model.dof_frictionloss,
+                                       model.tendon_lengthspring], model)
         models = [self._model_id(t) for t in tyres]
         self.python_tyres = any(mid == TYRE_PYTHON for mid in models)
         rows = [np.asarray(t.params_for(wb.side), dtype=float) if t.force_kernel is not None
@@ -612,7 +625,7 @@ class TyrePipeline:
         for h, off in zip((H_XPOS, H_XMAT, H_XIPOS, H_CVEL, H_SCOM, H_QVEL, H_ACT, H_CTRL,
                            H_XFRC), doff):
             iw[h] = off
-        iw[H_EQDATA], iw[H_FRICLOSS] = moff
+        iw[H_EQDATA], iw[H_FRICLOSS], ten_spring = moff
         iw[H_EQSTRIDE] = model.eq_data.shape[1]
         iw[H_WP], iw[H_TP], iw[H_CAR], iw[H_CMD], iw[H_ROAD], iw[H_OUT] = starts[:6]
         iw[H_NTP] = ntp
@@ -625,13 +638,20 @@ class TyrePipeline:
             iw[i + WI_UPRIGHT], iw[i + WI_WHEEL], iw[i + WI_ROOT] = wb.upright, wb.wheel, wb.root
             iw[i + WI_SPIN_DOF], iw[i + WI_ACT] = wb.spin_dof, wb.act_adr
             iw[i + WI_CTRL_X], iw[i + WI_CTRL_Y], iw[i + WI_DRIVE] = wb.ctrl_x, wb.ctrl_y, wb.drive
-            iw[i + WI_STEER_EQ], iw[i + WI_CAR], iw[i + WI_SIDE] = wb.steer_eq, wb.car, wb.side
+            iw[i + WI_CAR], iw[i + WI_SIDE] = wb.car, wb.side
+            iw[i + WI_STEER_ADR] = iw[i + WI_STEER_ADR2] = -1
+            if wb.steer_eq >= 0:
+                iw[i + WI_STEER_ADR] = iw[H_EQDATA] + wb.steer_eq * model.eq_data.shape[1]
+            elif wb.steer_tendon >= 0:
+                iw[i + WI_STEER_ADR] = ten_spring + 2 * wb.steer_tendon
+                iw[i + WI_STEER_ADR2] = ten_spring + 2 * wb.steer_tendon + 1
             iw[i + WI_MODEL] = mid
             wp[w, WP_R0] = t.unloaded_radius
             wp[w, WP_KZ] = t.vertical_stiffness
             wp[w, WP_CZ] = t.vertical_damping
             wp[w, WP_DRIVE_SPLIT] = car["drive_split"][wb.axle] / 2.0
             wp[w, WP_STEER_C1:WP_STEER_C5 + 1] = wb.steer_map
+            wp[w, WP_STEER_OFFSET] = wb.steer_offset
             wp[w, WP_BRAKE_SPLIT] = car["brake_split"][wb.axle] / 2.0
             # the low-speed damping acts on a free wheel's spin explicitly: keep its rate
             # R^2 c / I below 0.8 / dt so that it stays stable at the model's timestep

@@ -113,9 +113,9 @@ class Simulation:
                 ay = actuator(names.full(p, names.RELAX_ACTUATOR.format(corner=corner, axis="y")))
                 if m.actuator_actadr[ay] != m.actuator_actadr[ax] + 1:
                     raise RuntimeError("tyre state activations are not adjacent")
-                steer_eq, steer_map = -1, STEER_MAP_IDENTITY
+                steer = {}
                 if CORNER_AXLE[i] == 0:
-                    steer_eq, steer_map = _steer_binding(m, spec, p, corner, CORNER_SIDE[i])
+                    steer = _steer_binding(m, spec, p, corner, CORNER_SIDE[i])
                 wheels.append(WheelBinding(
                     car=k, corner=corner, side=CORNER_SIDE[i], axle=CORNER_AXLE[i],
                     upright=body(names.full(p, corner, names.UPRIGHT)),
@@ -123,7 +123,7 @@ class Simulation:
                     spin_dof=int(m.jnt_dofadr[jspin]), act_adr=int(m.actuator_actadr[ax]),
                     ctrl_x=ax, ctrl_y=ay,
                     drive=actuator(names.full(p, names.DRIVE_ACTUATOR.format(corner=corner))),
-                    steer_eq=steer_eq, steer_map=steer_map))
+                    **steer))
                 tyres.append(spec.tyre)
             prm = spec.params
             car_rows.append({
@@ -151,8 +151,11 @@ class Simulation:
                                          names.ROAD_PATCH.format(index=k))
                        for k in range(len(self.patches))]
         self.wheels = wheels
+        # what the kernel writes into the model (steer targets, brake friction), restored
+        # by reset
         self._eq_data0 = m.eq_data.copy()
         self._frictionloss0 = m.dof_frictionloss.copy()
+        self._lengthspring0 = m.tendon_lengthspring.copy()
         self.pipeline = TyrePipeline(m, self.data, wheels, car_rows, tyres, self.road,
                                      patch_geoms)
         self.reset()
@@ -174,6 +177,7 @@ class Simulation:
         mujoco.mj_resetData(m, d)
         m.eq_data[:] = self._eq_data0
         m.dof_frictionloss[:] = self._frictionloss0
+        m.tendon_lengthspring[:] = self._lengthspring0
         speeds = np.broadcast_to(np.asarray(speeds, dtype=float), (self.n_cars,))
         x0 = np.broadcast_to(np.asarray(x0, dtype=float), (self.n_cars,))
         theta = math.atan(self.road.grade)
@@ -320,20 +324,28 @@ def _travel_scale(params: VehicleParams, tyre, axle: int) -> float:
     return travel_scale(params, tyre, axle)
 
 
-def _steer_binding(m, spec: CarSpec, prefix: str, corner: str, side: int):
-    """(equality id, polynomial map) through which the kernel steers a front corner: the
-    steer hinge's joint equality with the identity map (equivalent corner), or the tie-rod
-    equality with the linkage's road-wheel-angle -> tie-rod-length quintic."""
+def _steer_binding(m, spec: CarSpec, prefix: str, corner: str, side: int) -> dict:
+    """How the kernel steers a front corner (vehicle.contact.WheelBinding's steer fields):
+    the steer hinge's joint equality with the identity map (equivalent corner); a linkage
+    corner's tie rod through the road-wheel-angle -> tie-rod-length quintic, into its
+    equality datum (rigid tie rod) or its spring length (compliant tie rod, offset by the
+    design length)."""
+    O = mujoco.mjtObj
     if spec.params.front.type not in names.LINKAGE_TYPES:
-        return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY,
-                                 names.full(prefix, names.STEER_EQUALITY.format(corner=corner))), \
-            STEER_MAP_IDENTITY
+        return {"steer_eq": mujoco.mj_name2id(
+            m, O.mjOBJ_EQUALITY, names.full(prefix, names.STEER_EQUALITY.format(corner=corner))),
+            "steer_map": STEER_MAP_IDENTITY}
     from vehicle.linkage.car import axle_setup
 
     setup = axle_setup(spec.params, spec.tyre, 0)
-    eq = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY,
-                           names.full(prefix, corner, names.TIE_ROD_EQUALITY))
-    return eq, setup.steer_map[0 if side > 0 else 1]
+    smap = setup.steer_map[0 if side > 0 else 1]
+    full = names.full(prefix, corner, names.TIE_ROD_EQUALITY)
+    eq = mujoco.mj_name2id(m, O.mjOBJ_EQUALITY, full)
+    if eq >= 0:
+        return {"steer_eq": eq, "steer_map": smap}
+    tendon = mujoco.mj_name2id(m, O.mjOBJ_TENDON, full)
+    return {"steer_tendon": tendon, "steer_map": smap,
+            "steer_offset": float(m.tendon_lengthspring[tendon][0])}
 
 
 def _road_meta(road: Road) -> dict:

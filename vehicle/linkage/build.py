@@ -77,6 +77,12 @@ SITE_KINGPIN_LOWER, SITE_KINGPIN_UPPER = "kingpin_lower", "kingpin_upper"
 SITE_ARB = "arb_link"
 
 LINKAGE_SOLREF = (0.004, 1.0)     # stiff, critically damped loop closures (1 ms steps)
+# near-hard loop closures under mj_step (the car; the K&C rig's compliant runs): a soft
+# equality's steady error under a load F is about (1 - d) / d * F / (m_eff k) (MuJoCo's
+# impedance d, reference stiffness k); the default d = 0.95 lets the light steering linkage
+# yield by ~0.03 rad under cornering tie-rod loads, d = 0.9999 holds it to ~1e-4 rad
+# (tests/test_linkage_car.py). The exact closures (close_loops) do not depend on it.
+LINKAGE_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
 ARM_INERTIA = 0.03                # kg m^2 per axis, arms (rods of ~0.35 m, 2-3 kg)
 UPRIGHT_INERTIA = 0.1             # kg m^2 per axis (as vehicle.derived)
 WHEEL_TRANSVERSE_INERTIA = 0.5    # fraction of the spin inertia about x and z (as derived)
@@ -127,13 +133,17 @@ def _inertial(body, mass, inertia, pos=(0, 0, 0)):
 
 
 def build_corner(hp: Hardpoints, side: int, name: str = "corner",
-                 spring: SpringSetup | None = None, wheel: WheelSetup | None = None
-                 ) -> mjcf.RootElement:
+                 spring: SpringSetup | None = None, wheel: WheelSetup | None = None,
+                 compliant: bool = False) -> mjcf.RootElement:
     """One corner as a PyMJCF model named ``name`` (``fl``, ``fr`` ...).
 
     ``hp`` the left-side hardpoints (mirrored here for ``side = -1``), ``spring`` the
-    coil-over (default: no spring), ``wheel`` the wheel's mass and size.
+    coil-over (default: no spring), ``wheel`` the wheel's mass and size. ``compliant``: the
+    links that ``hp.compliance`` names are springs (see :func:`_link`), the others rigid.
     """
+    def link(tendon, nm):
+        _link(c, tendon, nm, hp.compliance if compliant else {})
+
     spring = spring or SpringSetup()
     wheel = wheel or WheelSetup()
     h = hp.for_side(side)
@@ -165,10 +175,10 @@ def build_corner(hp: Hardpoints, side: int, name: str = "corner",
         ball = upright.add("site", name=UPPER_BALL, pos=list(ub - wc), size=[0.012])
         for leg, pivot in ((UPPER_LINK_FRONT, uf), (UPPER_LINK_REAR, ur)):
             site = wb.add("site", name=f"{leg}_pivot", pos=list(pivot), size=[0.01])
-            link = c.tendon.add("spatial", name=leg, width=0.012, rgba=[0.35, 0.35, 0.38, 1])
-            link.add("site", site=site)
-            link.add("site", site=ball)
-            c.equality.add("tendon", name=leg, tendon1=link, solref=list(LINKAGE_SOLREF))
+            t = c.tendon.add("spatial", name=leg, width=0.012, rgba=[0.35, 0.35, 0.38, 1])
+            t.add("site", site=site)
+            t.add("site", site=ball)
+            link(t, "upper_link")
         upright.add("site", name=SITE_KINGPIN_LOWER, pos=list(lb - wc), size=[0.012])
         upright.add("site", name=SITE_KINGPIN_UPPER, pos=list(ub - wc), size=[0.012])
         _capsule(upright, lb - wc, ub - wc, radius=0.02, rgba=(0.55, 0.3, 0.2, 1))
@@ -227,7 +237,7 @@ def build_corner(hp: Hardpoints, side: int, name: str = "corner",
     tie = c.tendon.add("spatial", name=TIE_ROD, width=0.008, rgba=[0.2, 0.6, 0.2, 1])
     tie.add("site", site=inner_site)
     tie.add("site", site=tro)
-    c.equality.add("tendon", name=TIE_ROD, tendon1=tie, solref=list(LINKAGE_SOLREF))
+    link(tie, "tie_rod")
     # the coil-over
     sp = c.tendon.add("spatial", name=SPRING, width=0.02, rgba=[0.8, 0.7, 0.1, 1],
                       stiffness=spring.coil_rate, damping=spring.damping,
@@ -236,6 +246,35 @@ def build_corner(hp: Hardpoints, side: int, name: str = "corner",
     sp.add("site", site=spring_upper)
     sp.add("site", site=spring_lower)
     return c
+
+
+def _link(c: mjcf.RootElement, tendon, key: str, compliance: dict) -> None:
+    """Make the spatial ``tendon`` (built at its design length) a link: a constant-length
+    tendon equality of the same name (rigid), or, when ``compliance`` gives the link's
+    stiffness ``k`` under ``key``, a linear spring-damper about its design length
+    (``tendon_lengthspring``, stiffness k, damping ``damping_time`` * k): a link with its
+    bushings in series, and one constraint row fewer. Either way the steering input of a
+    tie rod is its length: ``eq_data[0]`` of the equality, or the spring length."""
+    k = compliance.get(key)
+    if k is None:
+        c.equality.add("tendon", name=tendon.name, tendon1=tendon, solref=list(LINKAGE_SOLREF))
+        return
+    sites = [el.site for el in tendon.all_children()]
+    p0, p1 = (np.asarray(s.pos, float) + _body_offset(s.parent) for s in sites)
+    length = float(np.linalg.norm(p1 - p0))
+    tendon.stiffness = k
+    tendon.damping = compliance["damping_time"] * k
+    tendon.springlength = [length, length]
+
+
+def _body_offset(body) -> np.ndarray:
+    """Position of ``body``'s frame in the corner model's frame (bodies are built
+    unrotated, so offsets add)."""
+    off = np.zeros(3)
+    while body is not None and getattr(body, "tag", "") == "body":
+        off += np.asarray(body.pos if body.pos is not None else [0, 0, 0], float)
+        body = body.parent
+    return off
 
 
 def corner_site_position(params, axle: int = 0) -> list[float]:
@@ -296,4 +335,5 @@ def equilibrium(model, data, qfrc_applied: np.ndarray | None = None):
 
 
 __all__ = ["build_corner", "SpringSetup", "WheelSetup", "close_loops", "equilibrium",
+           "LINKAGE_SOLREF", "LINKAGE_SOLIMP",
            "arm_axis", "corner_site_position"]

@@ -23,10 +23,14 @@ vehicle.linkage.kc), and :func:`build_car_corner` puts on the chassis:
   The anti-roll bar is a fixed tendon over the two hinges with coefficients +-1/arm_rate (its
   length is then the travel difference in metres, the equivalent bar's variable) and the
   bump/rebound stops are the hinge's range, ``[-rebound, bump] * arm_rate``;
+* links: those the hardpoint file's ``[compliance]`` names (tie rod, upper-arm legs) are
+  spring-dampers about their design length (vehicle.linkage.build, ``compliant=True``),
+  the rest rigid equalities; the K&C rig's kinematics are the rigid closure and its
+  compliance figures the first-order yield of those springs (vehicle.linkage.kc);
 * steering (front axle): the kernel writes each front wheel's (Ackermann) road-wheel angle
   delta through the corner's map ``dl = c1 delta + c2 delta^2 + ... + c5 delta^5`` into
-  ``eq_data[0]`` of the corner's ``tie_rod`` equality (its length change, vehicle.linkage.
-  build). The coefficients are the least-squares quintic through the rig's exact closure of
+  the tie rod's length: ``eq_data[0]`` of its ``tie_rod`` equality (a rigid tie rod) or
+  its spring length, design length + dl (a compliant one; vehicle.linkage.build). The coefficients are the least-squares quintic through the rig's exact closure of
   road-wheel angle against tie-rod length, sampled over +-``steering.max_road_wheel_angle``
   (:data:`STEER_FIT_POINTS` points); the residual is reported as ``steer_map_error``
   (< 1e-4 rad on the shipped files). A rear linkage keeps ``eq_data[0] = 0``: design toe.
@@ -40,17 +44,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from vehicle import names
-from vehicle.linkage.build import LOWER_ARM, SpringSetup, WheelSetup, build_corner, \
-    corner_site_position
+from vehicle.linkage.build import LINKAGE_SOLIMP, LOWER_ARM, SpringSetup, WheelSetup, \
+    build_corner, corner_site_position
 from vehicle.linkage.hardpoints import Hardpoints, load_hardpoints
 
 STEER_FIT_POINTS = 41
 STEER_MAP_ORDER = 5        # the kernel's polynomial (vehicle.contact, WP_STEER_C1..C5)
-# near-hard loop closures on the car: a soft equality's steady error under a load F is about
-# (1 - d) / d * F / (m_eff k) (MuJoCo's impedance d, reference stiffness k); the default
-# d = 0.95 lets the light steering linkage yield by ~0.03 rad under cornering tie-rod loads,
-# d = 0.9999 holds it to ~1e-4 rad (checked by tests/test_linkage_car.py).
-LINKAGE_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
 MASS_KEYS = ("lower_arm", "upper_arm", "strut")
 
 
@@ -178,7 +177,7 @@ def corner_site(params, axle: int = 0) -> list[float]:
 
 def build_car_corner(setup: LinkageAxle, corner: str, side: int, axle, bump_stop_damping: float):
     """One linkage corner, named ``corner``, with the car's names and stops (PyMJCF)."""
-    c = build_corner(setup.hp, side, corner, setup.spring, setup.wheel)
+    c = build_corner(setup.hp, side, corner, setup.spring, setup.wheel, compliant=True)
     arm = c.find("joint", LOWER_ARM)
     arm.name = names.SUSPENSION_JOINT
     rate = setup.arm_rate

@@ -10,7 +10,13 @@ A file has ``[meta]`` (``name``, ``type``: ``"double_wishbone"`` or ``"mcpherson
 ``description``, ``source``), ``[wheel]`` (``centre``: the wheel centre at design position;
 the spin axis is +y there, i.e. zero static camber and toe, like the equivalent car of
 vehicle/build.py), ``[hardpoints]`` (the points below, each ``[x, y, z]``) and ``[mass]``
-(kg of the linkage bodies; the wheel's mass and spin inertia come from the vehicle file).
+(kg of the linkage bodies; the wheel's mass and spin inertia come from the vehicle file)
+and, optionally, ``[compliance]``: the axial stiffness [N/m] of the links that the car
+models as springs (vehicle.linkage.build, ``compliant=True``) -- ``tie_rod`` (the tie rod or
+toe link with its joints and, in front, the steering system behind it) and ``upper_link``
+(each leg of a double wishbone's upper arm with its bushings in series) -- and
+``damping_time`` [s], the links' damping c = damping_time * k. Without the section, or for
+a link it does not name, the link is rigid (a MuJoCo equality).
 
 Points (``B`` fixed to the body, ``A`` on an arm, ``U`` on the upright/knuckle, ``S`` on the
 strut rod):
@@ -79,6 +85,7 @@ class Hardpoints:
     path: Path | None = None
     side: int = 1
     extra: dict = field(default_factory=dict)
+    compliance: dict = field(default_factory=dict)   # [compliance], see the module docstring
 
     def __getitem__(self, key: str) -> np.ndarray:
         return self.points[key]
@@ -107,7 +114,8 @@ class Hardpoints:
         m = np.array([1.0, -1.0, 1.0])
         return Hardpoints(self.name, self.type, self.axle, self.wheel_centre * m,
                           {k: v * m for k, v in self.points.items()}, dict(self.masses),
-                          self.description, self.source, self.path, -self.side, self.extra)
+                          self.description, self.source, self.path, -self.side, self.extra,
+                          dict(self.compliance))
 
 
 def hardpoints_path(name_or_path: str | Path) -> Path:
@@ -143,7 +151,7 @@ def _vec(val, where: str) -> np.ndarray:
 
 def from_dict(raw: dict, path: Path | None = None) -> Hardpoints:
     where = str(path) if path else "<hardpoints>"
-    unknown = set(raw) - {"meta", "wheel", "hardpoints", "mass"}
+    unknown = set(raw) - {"meta", "wheel", "hardpoints", "mass", "compliance"}
     if unknown:
         raise HardpointError(f"{where}: unknown section(s) {sorted(unknown)}")
     meta = raw.get("meta", {})
@@ -175,11 +183,33 @@ def from_dict(raw: dict, path: Path | None = None) -> Hardpoints:
         if not isinstance(v, (int, float)) or not v > 0:
             raise HardpointError(f"{where}: mass.{k} must be a positive number (kg)")
         masses[k] = float(v)
+    compliance = _compliance(raw.get("compliance", {}), kind, where)
     hp = Hardpoints(str(meta.get("name", path.stem if path else "hardpoints")), kind, axle, wc, pts,
                     masses, str(meta.get("description", "")), str(meta.get("source", "")),
-                    path)
+                    path, compliance=compliance)
     _check_geometry(hp, where)
     return hp
+
+
+COMPLIANT_LINKS = {DOUBLE_WISHBONE: ("tie_rod", "upper_link"), MCPHERSON: ("tie_rod",)}
+DAMPING_TIME = 2.5e-3      # s, default link damping time c / k (see the shipped files)
+
+
+def _compliance(sec: dict, kind: str, where: str) -> dict:
+    valid = COMPLIANT_LINKS[kind] + ("damping_time",)
+    unknown = sorted(set(sec) - set(valid))
+    if unknown:
+        raise HardpointError(f"{where}: unknown compliance key(s) {unknown} for {kind}; "
+                             f"valid: {', '.join(valid)}")
+    out = {}
+    for k, v in sec.items():
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not v > 0:
+            raise HardpointError(f"{where}: compliance.{k} must be a positive number "
+                                 f"({'s' if k == 'damping_time' else 'N/m'}), got {v!r}")
+        out[k] = float(v)
+    if out and "damping_time" not in out:
+        out["damping_time"] = DAMPING_TIME
+    return out
 
 
 def _check_geometry(hp: Hardpoints, where: str) -> None:

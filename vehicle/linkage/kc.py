@@ -53,9 +53,12 @@ inclination to the (tilted) road. Contact-patch forces at design: a lateral forc
 braking force Fx applied to the upright at the contact point (the brake locks wheel to
 upright): the change of pad force gives the roll centre (force method) and the braking
 anti-pitch (anti-dive on a front axle, anti-lift on a rear one, ``anti_braking_pct``, with
-the axle's brake share); the tie-rod force the steering (toe-link) load. The joints are
-rigid (no bushings), so compliance steer and camber are zero by construction and not
-reported.
+the axle's brake share); the tie-rod force the steering (toe-link) load. Link
+compliance (the tie rod and the upper arm's legs as springs in series with the rigid
+links, stiffness from the hardpoint file's ``[compliance]``; the car models them so): each link's force change under a test
+force over its stiffness is its extension, and the closure at those lengths gives the
+compliance steer, camber and patch displacement per newton (first order, exact for the
+linear springs at small loads). The arm pivots and ball joints stay rigid.
 """
 from __future__ import annotations
 
@@ -70,9 +73,11 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
-from vehicle.linkage.build import (LINKAGE_SOLREF, SITE_CONTACT, SITE_KINGPIN_LOWER,
-                                   SITE_KINGPIN_UPPER, SPRING, TIE_ROD, UPRIGHT, SpringSetup, WheelSetup,
+from vehicle.linkage.build import (LINKAGE_SOLIMP, LINKAGE_SOLREF, SITE_CONTACT,
+                                   SITE_KINGPIN_LOWER, SITE_KINGPIN_UPPER, SPRING, TIE_ROD, UPPER_LINK_FRONT,
+                                   UPPER_LINK_REAR, UPRIGHT, SpringSetup, WheelSetup,
                                    build_corner, close_loops, corner_site_position, equilibrium)
+from vehicle.conventions import GRAVITY
 from vehicle.linkage.hardpoints import (SHIPPED, TYPES, Hardpoints, load_hardpoints)
 
 FD_STEP = 1e-3          # m of travel for central differences
@@ -113,9 +118,10 @@ def _wheel_setup(params, tyre, axle: int = 0) -> WheelSetup:
                       width=getattr(tyre, "width", 0.205))
 
 
-def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None
-              ) -> mjcf.RootElement:
-    """The rig scene: fixed body, the axle's two corners, a pad under each wheel."""
+def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None,
+              compliant: bool = False) -> mjcf.RootElement:
+    """The rig scene: fixed body, the axle's two corners, a pad under each wheel
+    (``compliant``: the corners' links as the car has them, vehicle.linkage.build)."""
     root = mjcf.RootElement(model="kc_rig")
     root.compiler.angle = "radian"
     root.option.timestep = 0.001
@@ -134,7 +140,7 @@ def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None
     origin = np.array(site_pos) + np.array([0, 0, h])
     for name, side in AXLE_CORNERS[hp.axle]:
         site = chassis.add("site", name=f"corner_{name}", pos=site_pos)
-        corner = build_corner(hp, side, name, spring, wheel)
+        corner = build_corner(hp, side, name, spring, wheel, compliant=compliant)
         site.attach(corner)
         wc = origin + hp.for_side(side).wheel_centre
         pad = root.worldbody.add("body", name=f"pad_{name}", pos=list(wc))
@@ -152,16 +158,24 @@ def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None
                           body2=carrier, anchor=[0, 0, 0], solref=list(LINKAGE_SOLREF))
         root.equality.add("joint", name=f"travel_{name}", joint1=pj, polycoef=[0, 0, 0, 0, 0],
                           solref=list(LINKAGE_SOLREF))
+    if compliant:      # run under mj_step: near-hard closures, as on the car
+        for eq in root.find_all("equality"):
+            eq.solimp = list(LINKAGE_SOLIMP)
     return root
 
 
 class KCRig:
     """A compiled rig with named access to the corners; positions solved exactly."""
 
-    def __init__(self, hp: Hardpoints, params, tyre, spring: SpringSetup | None = None):
+    def __init__(self, hp: Hardpoints, params, tyre, spring: SpringSetup | None = None,
+                 compliant: bool = False):
+        """``compliant``: the links that ``hp.compliance`` names are springs, as on the car
+        (for runs under ``mj_step``; the exact closures and statics of this class assume
+        rigid links, the default)."""
         self.hp, self.params, self.tyre = hp, params, tyre
         self.spring = spring or SpringSetup()
-        self.mjcf_model = build_rig(hp, params, tyre, self.spring)
+        self.compliant = compliant
+        self.mjcf_model = build_rig(hp, params, tyre, self.spring, compliant)
         self.physics = mjcf.Physics.from_mjcf_model(self.mjcf_model)
         self.m, self.d = self.physics.model.ptr, self.physics.data.ptr
         self.axle_index = axle_index(hp)
@@ -169,9 +183,9 @@ class KCRig:
         self.origin = np.array([self.axle.x, 0.0, 0.0])  # hardpoint frame in the world
         m = self.m
 
-        def nid(kind, name):
+        def nid(kind, name, required=True):
             i = mujoco.mj_name2id(m, kind, name)
-            if i < 0:
+            if i < 0 and required:
                 raise KeyError(name)
             return i
 
@@ -186,8 +200,15 @@ class KCRig:
                 nid(O.mjOBJ_SITE, f"{name}/{SITE_KINGPIN_LOWER}"),
                 nid(O.mjOBJ_SITE, f"{name}/{SITE_KINGPIN_UPPER}"),
                 nid(O.mjOBJ_TENDON, f"{name}/{SPRING}"),
-                nid(O.mjOBJ_EQUALITY, f"travel_{name}"), nid(O.mjOBJ_EQUALITY, f"{name}/{TIE_ROD}"),
+                nid(O.mjOBJ_EQUALITY, f"travel_{name}"),
+                nid(O.mjOBJ_EQUALITY, f"{name}/{TIE_ROD}", required=not compliant),
                 m.jnt_qposadr[pad_j], m.jnt_qposadr[arm_j]))
+        # the links that the car may model as springs: (equality id, [compliance] key)
+        legs = (UPPER_LINK_FRONT, UPPER_LINK_REAR) if hp.type == "double_wishbone" else ()
+        self.links = [] if compliant else [
+            [(nid(O.mjOBJ_EQUALITY, f"{name}/{leg}"), "upper_link") for leg in legs]
+            + [(nid(O.mjOBJ_EQUALITY, f"{name}/{TIE_ROD}"), "tie_rod")]
+            for name, _ in AXLE_CORNERS[hp.axle]]
         self.reset()
         self.half_track = [abs(self.measure()[k]["contact"][1]) for k in range(2)]
         self.track = sum(self.half_track)
@@ -197,16 +218,20 @@ class KCRig:
         self.d.qpos[:] = self.m.qpos0
         for c in self.ids:
             self.m.eq_data[c.eq_travel][0] = 0.0
-            self.m.eq_data[c.eq_tie_rod][0] = 0.0
+            if c.eq_tie_rod >= 0:
+                self.m.eq_data[c.eq_tie_rod][0] = 0.0
         close_loops(self.m, self.d)
 
     def set_travel(self, s_left: float, s_right: float, tie_rod=0.0) -> None:
         """Impose the wheel travels [m] and the tie-rod length changes [m] (one number for
         both sides or a (left, right) pair; + longer) and close the loops."""
         dl = (tie_rod, tie_rod) if np.isscalar(tie_rod) else tuple(tie_rod)
+        if self.compliant and any(dl):
+            raise ValueError("a compliant rig steers through its tie rods' spring lengths")
         for c, s, d in zip(self.ids, (s_left, s_right), dl):
             self.m.eq_data[c.eq_travel][0] = s
-            self.m.eq_data[c.eq_tie_rod][0] = d
+            if c.eq_tie_rod >= 0:
+                self.m.eq_data[c.eq_tie_rod][0] = d
         close_loops(self.m, self.d)
 
     def travels(self) -> tuple[float, float]:
@@ -266,6 +291,52 @@ class KCRig:
         pad = [float(f[ids == c.eq_travel][0]) for c in self.ids]
         tie = [float(f[ids == c.eq_tie_rod][0]) for c in self.ids]
         return {"wheel_load": pad, "tie_rod_force": tie}
+
+    def link_compliance(self, applied: list[np.ndarray | None],
+                        torques: list[np.ndarray | None] | None = None) -> list[dict]:
+        """First-order compliance of the links that ``hp.compliance`` makes springs, under
+        forces (3-vectors, body frame) applied at the contact points: the change of each
+        rigid link's force, over its stiffness, is its extension (a spring in series with
+        a rigid link); the links are given those lengths (their equality data) and the
+        loops closed. Returns per corner the changes of toe and camber [rad] and of the
+        contact point and wheel centre [m] (body frame). ``torques`` (3-vectors, body
+        frame, N m) act on the uprights as well, e.g. a tyre's aligning moment. Rigid links
+        (no stiffness given) do not yield; all-rigid gives zeros."""
+        comp = self.hp.compliance
+        base, _, _ = self._link_forces(None)
+        loaded, _, _ = self._link_forces(applied, torques)
+        meas0 = self.measure()
+        q0 = self.d.qpos.copy()
+        data0 = self.m.eq_data[:, 0].copy()
+        for c, links in zip(self.ids, self.links):
+            for eq, key in links:
+                if key in comp:
+                    self.m.eq_data[eq][0] += -(loaded[eq] - base[eq]) / comp[key]
+        close_loops(self.m, self.d)
+        meas = self.measure()
+        self.m.eq_data[:, 0] = data0
+        self.d.qpos[:] = q0
+        close_loops(self.m, self.d)
+        return [{"toe": b["toe"] - a["toe"], "camber": b["camber"] - a["camber"],
+                 "contact": b["contact"] - a["contact"],
+                 "wheel_centre": b["wheel_centre"] - a["wheel_centre"]}
+                for a, b in zip(meas0, meas)]
+
+    def _link_forces(self, applied, torques=None) -> tuple[dict, np.ndarray, np.ndarray]:
+        """Equality forces (by equality id) at the current position under forces
+        ``applied`` at the contact points and ``torques`` on the uprights (body frame)."""
+        qfrc = np.zeros(self.m.nv)
+        if applied is not None:
+            meas = self.measure()
+            for k, force in enumerate(applied):
+                if force is not None:
+                    torque = np.zeros(3) if torques is None or torques[k] is None \
+                        else np.asarray(torques[k], float)
+                    mujoco.mj_applyFT(self.m, self.d, np.asarray(force, float), torque,
+                                      meas[k]["contact"] + self.origin, self.ids[k].upright,
+                                      qfrc)
+        f, ids, resid = equilibrium(self.m, self.d, qfrc)
+        return {int(i): float(v) for i, v in zip(ids, f)}, f, resid
 
     def contact_velocity(self, k: int, h: float = FD_STEP) -> np.ndarray:
         """Velocity, per metre of corner ``k``'s own travel, of the upright's material point
@@ -476,6 +547,20 @@ def design_point(rig: KCRig, h: float = FD_STEP) -> dict:
     steer_per_tie_rod = [(steer[0][i] - steer[1][i]) / (2 * h) for i in range(2)]
     der = derive(p, rig.tyre)
     der_axle = (der.front, der.rear)[rig.axle_index]
+    # link compliance (vehicle.linkage.hardpoints [compliance]): a lateral force towards the
+    # centreline (the outer wheel's cornering force) and a braking force, per newton
+    inboard = [np.array([0, -c.side * TEST_FORCE, 0]) for c in rig.ids]
+    c_fy = rig.link_compliance(inboard)[0]
+    c_fx = rig.link_compliance([np.array([-TEST_FORCE, 0, 0])] * 2)[0]
+    # the same lateral force as a tyre gives it, with its aligning moment Mz = -t_p Fy (ISO)
+    t_p = rig.tyre.pneumatic_trail(der_axle.static_corner_load)
+    c_tyre = rig.link_compliance(inboard, [np.array([0, 0, -t_p * f[1]]) for f in inboard])[0]
+    c_per_n = c_tyre["toe"] / TEST_FORCE
+    # steady-state understeer from that compliance steer: each wheel steers by c Fy_wheel,
+    # Fy_wheel = m_axle a_y / 2 (vehicle.conventions: toe-out of the outer front wheel is
+    # understeer, of the outer rear wheel oversteer)
+    m_axle = 2 * der_axle.static_corner_load / GRAVITY
+    us_compliance = (-1.0 if front else 1.0) * c_per_n * m_axle / 2
     return {
         "suspension": rig.hp.type, "hardpoints": rig.hp.name, "axle": rig.hp.axle,
         "camber": left["camber"], "gamma": left["gamma"], "toe": left["toe"],
@@ -498,6 +583,14 @@ def design_point(rig: KCRig, h: float = FD_STEP) -> dict:
         "lower_arm_rate": d("arm_angle"), "steer_per_tie_rod": steer_per_tie_rod[0],
         "tie_rod_force_per_fy": (fy["tie_rod_force"][0] - rig.loads()["tie_rod_force"][0])
         / TEST_FORCE,
+        "compliance": dict(rig.hp.compliance),
+        "compliance_toe_per_fy": c_fy["toe"] / TEST_FORCE,
+        "compliance_camber_per_fy": c_fy["camber"] / TEST_FORCE,
+        "lateral_compliance": -c_fy["contact"][1] * rig.ids[0].side / TEST_FORCE,
+        "compliance_toe_per_fx": c_fx["toe"] / TEST_FORCE,
+        "pneumatic_trail": t_p, "compliance_toe_per_fy_tyre": c_per_n,
+        "compliance_understeer": us_compliance,
+        "longitudinal_compliance": -c_fx["wheel_centre"][0] / TEST_FORCE,
     }
 
 
@@ -656,10 +749,24 @@ def summary_lines(dp: dict) -> list[str]:
         f"coil {dp['coil_rate'] / 1000:.2f} N/mm; wheel rate {dp['wheel_rate']:.0f} N/m vs "
         f"k MR^2 {dp['wheel_rate_closed_form']:.0f} N/m (preload term "
         f"{dp['wheel_rate_preload_term']:+.0f} N/m)",
+        f"  link compliance ({_compliance_text(dp['compliance'])}): per kN towards the "
+        f"centreline toe {dp['compliance_toe_per_fy'] * 1000 * dg:+.4f} deg, camber "
+        f"{dp['compliance_camber_per_fy'] * 1000 * dg:+.4f} deg, patch "
+        f"{dp['lateral_compliance'] * 1e6:.3f} mm; per kN of braking toe "
+        f"{dp['compliance_toe_per_fx'] * 1000 * dg:+.4f} deg",
+        f"  with the tyre's aligning moment (pneumatic trail {dp['pneumatic_trail'] * mm:.0f} "
+        f"mm): toe {dp['compliance_toe_per_fy_tyre'] * 1000 * dg:+.4f} deg/kN, compliance "
+        f"understeer {dp['compliance_understeer'] * GRAVITY * dg:+.3f} deg/g",
         f"  roll stiffness {dp['roll_stiffness'] / 1000:.2f} kN m/rad vs k_w t^2/2 "
         f"{dp['roll_stiffness_closed_form'] / 1000:.2f}; wheel load {dp['wheel_load']:.0f} N "
         f"(sprung corner load {dp['sprung_corner_load']:.0f} N)",
     ]
+
+
+def _compliance_text(comp: dict) -> str:
+    if not comp:
+        return "all links rigid"
+    return ", ".join(f"{k} {v / 1e6:g} kN/mm" for k, v in comp.items() if k != "damping_time")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
