@@ -27,6 +27,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/bench_step.py
 	$(PY) bench/bench_fleet.py
+	$(PY) bench/bench_linkage.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

@@ -219,7 +219,11 @@ def roll_centre_migration(params, tyre, axle: int = 0, max_deg: float = 4.0,
             "design_height": float(s.design["roll_centre_height"]), "hardpoints": s.hp.name,
             "arm_rate": s.arm_rate, "steer_per_tie_rod": s.steer_per_tie_rod,
             "steer_map_error": s.steer_map_error,
-            "coil_rate": s.spring.coil_rate, "upright_mass": s.hp.masses["upright"]}
+            "coil_rate": s.spring.coil_rate, "upright_mass": s.hp.masses["upright"],
+            "compliance": s.hp.compliance,
+            "compliance_toe_per_fy_tyre": float(s.design["compliance_toe_per_fy_tyre"]),
+            "compliance_understeer": float(s.design["compliance_understeer"]),
+            "pneumatic_trail": float(s.design["pneumatic_trail"])}
 
 
 def _rc_at(rc: dict, roll: float) -> tuple[float, float]:
@@ -290,9 +294,16 @@ def report_markdown(result: dict) -> str:
         steer = (f", steering {abs(rc['steer_per_tie_rod']) * dg / mm:.3f} deg of road-wheel "
                  f"angle per mm of tie rod (map error {rc['steer_map_error']:.1e} rad)"
                  if axle == "front" else "")
+        links = ", ".join(f"{k} {v / 1e6:g} kN/mm" for k, v in rc["compliance"].items()
+                          if k != "damping_time") or "rigid links"
         lines.append(f"* {axle} linkage {rc['hardpoints']} at design: kinematic roll centre "
                      f"{rc['design_height'] * mm:.1f} mm, coil {rc['coil_rate'] / 1000:.1f} "
-                     f"N/mm, arm rate {rc['arm_rate']:.3f} rad/m{steer}.")
+                     f"N/mm, arm rate {rc['arm_rate']:.3f} rad/m{steer}; link compliance "
+                     f"({links}): toe {rc['compliance_toe_per_fy_tyre'] * 1000 * dg:+.4f} deg "
+                     "per kN of cornering force with the tyre's aligning moment (pneumatic "
+                     f"trail {rc['pneumatic_trail'] * mm:.0f} mm), i.e. "
+                     f"{rc['compliance_understeer'] * 9.80665 * dg:+.3f} deg/g of compliance "
+                     "understeer (vehicle.linkage.kc).")
     first = next(iter(rcs))
     lines += ["", "## NRMSE (normalised by the equivalent car's peak) and steady values", "",
               "| run | NRMSE ay | NRMSE yaw rate | NRMSE roll | ay eq / lk [m/s2] | "
@@ -349,6 +360,7 @@ def _diagnosis(result: dict) -> str:
                         for ay, d, h, _ in rows)
     yaw = " -> ".join(f"{100 * y:+.1f} %" for *_, y in rows)
     heights = ", ".join(f"{a} {rc['design_height'] * mm:.0f} mm" for a, rc in rcs.items())
+    budget = sum(rc["compliance_understeer"] for rc in rcs.values()) * 9.80665 * 180 / math.pi
     text = (f"Lateral acceleration and yaw rate agree closely in the lane change (NRMSE ay "
             f"{lc['ay']['nrmse']:.3f}, yaw rate {lc['yaw_rate']['nrmse']:.3f}): same tyres, "
             "steer, wheel rates and bars. Roll is where they part: the equivalent car's roll "
@@ -357,7 +369,9 @@ def _diagnosis(result: dict) -> str:
             "instead of the springs. Roll deficit of the linkage car in the step steers: "
             f"{trend}: it follows the kinematic roll-centre height, which migrates down and "
             "sideways with roll (tables above). Yaw-rate difference in the step steers: "
-            f"{yaw}.")
+            f"{yaw}. The links' compliance adds {budget:+.3f} deg/g of understeer by the rig "
+            "at small slip (the aligning moment shrinks as the slip grows, and with it this "
+            "share), which the equivalent car does not have.")
     st = result.get("steady_turn")
     if st:
         p = st["parting"]
