@@ -10,8 +10,9 @@ cost per 1 ms step of
 * run loop: ``Simulation.run`` (callback, driver and 200 Hz recording);
 
 as microseconds, as a ratio to the baseline (the equivalent car's bare step in this run),
-and as a real-time factor. Each figure is the best of ``--repeats`` runs (the machine's
-other load only ever slows a run down).
+and as a real-time factor. Each figure is the best of ``--repeats`` rounds, each round
+visiting every layout in turn (the machine's other load only ever slows a run down, and a
+drift of its speed touches all layouts alike).
 """
 from __future__ import annotations
 
@@ -41,23 +42,37 @@ def _per_step(m, d, n: int) -> float:
     return (time.perf_counter() - t0) / n
 
 
-def measure(overrides: dict, n: int, repeats: int, timestep: float = 0.001) -> dict:
-    sim = Simulation(make_car("sedan", overrides), timestep=timestep)
+def _round(sim: Simulation, n: int) -> dict:
+    """One measurement of each path on ``sim``."""
     m, d = sim.model, sim.data
-    out = {"bare": [], "callback": [], "run": []}
+    out = {}
+    sim.reset(speeds=SPEED)
+    with callbacks.installed(d, sim.pipeline):
+        mujoco.mj_step(m, d, nstep=200)
+        out["callback"] = _per_step(m, d, n)
+    out["bare"] = _per_step(m, d, min(n, 2000))
+    sim.reset(speeds=SPEED)
+    t0 = time.perf_counter()
+    sim.run(n * m.opt.timestep, cruise(SPEED), output_dt=0.005)
+    out["run"] = (time.perf_counter() - t0) / n
+    return out
+
+
+def measure(layouts: dict, n: int, repeats: int, timestep: float = 0.001) -> dict:
+    """Best of ``repeats`` rounds per layout; the rounds visit the layouts in turn, so a
+    change of the machine's speed during the run touches every layout alike."""
+    sims = {name: Simulation(make_car("sedan", ov), timestep=timestep)
+            for name, ov in layouts.items()}
+    for sim in sims.values():                    # compile the kernels before timing
+        _round(sim, 200)
+    best: dict[str, dict] = {name: {} for name in sims}
     for _ in range(repeats):
-        sim.reset(speeds=SPEED)
-        with callbacks.installed(d, sim.pipeline):
-            mujoco.mj_step(m, d, nstep=200)
-            out["callback"].append(_per_step(m, d, n))
-        out["bare"].append(_per_step(m, d, min(n, 2000)))
-        sim.reset(speeds=SPEED)
-        t0 = time.perf_counter()
-        sim.run(n * m.opt.timestep, cruise(SPEED), output_dt=0.005)
-        out["run"].append((time.perf_counter() - t0) / n)
-    res = {k: min(v) for k, v in out.items()}
-    res["nv"], res["neq"] = m.nv, m.neq
-    return res
+        for name, sim in sims.items():
+            for k, v in _round(sim, n).items():
+                best[name][k] = min(v, best[name].get(k, v))
+    for name, sim in sims.items():
+        best[name]["nv"], best[name]["neq"] = sim.model.nv, sim.model.neq
+    return best
 
 
 def main() -> None:
@@ -67,7 +82,7 @@ def main() -> None:
     ap.add_argument("--timestep", type=float, default=0.001, help="s (default 1 ms)")
     args = ap.parse_args()
     dt = args.timestep
-    rows = {name: measure(ov, args.steps, args.repeats, dt) for name, ov in LAYOUTS.items()}
+    rows = measure(LAYOUTS, args.steps, args.repeats, dt)
     base = rows["equivalent"]["bare"]
     print(f"timestep {dt * 1000:g} ms; baseline: the equivalent car's bare mj_step, "
           f"{base * 1e6:.2f} us")

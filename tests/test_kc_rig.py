@@ -216,3 +216,21 @@ def test_rigid_links_give_zero_compliance(sedan):
     rig = kc.KCRig(hp, p, tyre, kc.spring_setup(hp, p, tyre))
     out = rig.link_compliance([np.array([0, -1000.0, 0]), np.array([0, 1000.0, 0])])
     assert all(abs(o["toe"]) < 1e-12 and abs(o["camber"]) < 1e-12 for o in out)
+
+
+def test_impossible_geometry_is_a_clear_error(tmp_path):
+    """A lower ball joint moved 0.3 m outboard: the arms lock before full rebound. The CLI
+    names the file and the travel, exits with 2 and writes nothing."""
+    from vehicle import cli, paths
+
+    text = (paths.hardpoints_dir() / "sedan_dw_front.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("lower_ball = [0.005, 0.6530, 0.125]",
+                                "lower_ball = [0.005, 0.9530, 0.125]"))
+    with pytest.raises(kc.HardpointError, match=r"bad.toml: the linkage cannot reach wheel "
+                                                r"travel -90.0"):
+        kc.write_report(kc.make_rig(str(bad)), tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+    assert cli.main(["kc", "sedan", "--hardpoints", str(bad), "--out",
+                     str(tmp_path / "cli")]) == 2
+    assert not (tmp_path / "cli").exists()

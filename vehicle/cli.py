@@ -328,7 +328,10 @@ def main(argv=None) -> int:
 
     from vehicle.render.video import RenderError
 
-    except_types = (ParameterError, ScenarioError, FileNotFoundError, TirError, RenderError)
+    from vehicle.linkage.hardpoints import HardpointError
+
+    except_types = (ParameterError, ScenarioError, FileNotFoundError, TirError, RenderError,
+                    HardpointError)
     try:
         return args.fn(args)
     except except_types as exc:

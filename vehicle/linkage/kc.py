@@ -78,7 +78,8 @@ from vehicle.linkage.build import (LINKAGE_SOLIMP, LINKAGE_SOLREF, SITE_CONTACT,
                                    UPPER_LINK_REAR, UPRIGHT, SpringSetup, WheelSetup,
                                    build_corner, close_loops, corner_site_position, equilibrium)
 from vehicle.conventions import GRAVITY
-from vehicle.linkage.hardpoints import (SHIPPED, TYPES, Hardpoints, load_hardpoints)
+from vehicle.linkage.hardpoints import (SHIPPED, TYPES, HardpointError, Hardpoints,
+                                        load_hardpoints)
 
 FD_STEP = 1e-3          # m of travel for central differences
 BUMP_STEP = 0.005       # m between points of the bump curves
@@ -232,7 +233,14 @@ class KCRig:
             self.m.eq_data[c.eq_travel][0] = s
             if c.eq_tie_rod >= 0:
                 self.m.eq_data[c.eq_tie_rod][0] = d
-        close_loops(self.m, self.d)
+        try:
+            close_loops(self.m, self.d)
+        except RuntimeError as exc:
+            raise HardpointError(
+                f"{self.hp.path or self.hp.name}: the linkage cannot reach wheel travel "
+                f"{s_left * 1000:+.1f} / {s_right * 1000:+.1f} mm with tie-rod change "
+                f"{dl[0] * 1000:+.2f} / {dl[1] * 1000:+.2f} mm ({exc}); check the "
+                "hardpoints (a link at full stretch, or arms that lock)") from None
 
     def travels(self) -> tuple[float, float]:
         return tuple(float(self.m.eq_data[c.eq_travel][0]) for c in self.ids)
@@ -694,12 +702,12 @@ def _plot(path: Path, x, xlabel, panels, title) -> None:
 def write_report(rig: KCRig, out: Path) -> list[Path]:
     """``<name>_design.json``, ``<name>_bump.csv/.png``, ``<name>_roll.csv/.png`` in ``out``
     (``<name>`` the hardpoint file's name, e.g. sedan_dw_front)."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     tag = rig.hp.name
-    dp = design_point(rig)
+    dp = design_point(rig)              # everything computed before anything is written
     bump = bump_curves(rig)
     roll = roll_curves(rig)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     files = [out / f"{tag}_design.json", out / f"{tag}_bump.csv", out / f"{tag}_roll.csv",
              out / f"{tag}_bump.png", out / f"{tag}_roll.png"]
     files[0].write_text(json.dumps(dp, indent=2))
