@@ -213,9 +213,10 @@ def test_compare_report(tmp_path):
 @pytest.mark.slow
 def test_equivalent_model_fitted_from_the_rig_tracks_the_linkage_car_better(tmp_path):
     """The book's point: an equivalent roll-stiffness model is good for handling. Fitted
-    from the K&C rig (the linkage's front roll-centre height), the planar model follows the
-    linkage car more closely in a brisk step steer (0.06 rad at 80 km/h, ~5.8 m/s^2) than the
-    same model with the roll centres on the ground; both stay within 6 % NRMSE."""
+    from the K&C rig, the planar model follows the linkage car more closely in a brisk step
+    steer (0.06 rad at 80 km/h, ~5.8 m/s^2) than the seed's model with the roll centres on
+    the ground: with the rig's front roll-centre height, and more so with its link
+    compliance steer as well (4 % against 7 % NRMSE here)."""
     import json
 
     from vehicle.linkage.compare import write_report
@@ -228,8 +229,9 @@ def test_equivalent_model_fitted_from_the_rig_tracks_the_linkage_car_better(tmp_
     pl = res["runs"]["step_0.06"]["planar"]
     for ch in ("ay", "yaw_rate"):
         ground, rig = pl["planar_ground_rc"][ch]["nrmse"], pl["planar_rig_rc"][ch]["nrmse"]
-        assert rig < ground, (ch, rig, ground)
-        assert rig < 0.06 and ground < 0.07
+        full = pl["planar_rig_rc_compliance"][ch]["nrmse"]
+        assert full < rig < ground, (ch, full, rig, ground)
+        assert full < 0.05 and ground < 0.08
 
 
 def _roll_gradient(ms, h, h_axis, k_roll):
@@ -249,8 +251,9 @@ def test_steady_turn_towards_the_limit_both_axles(tmp_path):
       (at the sprung CG) against one on the ground, within 3 % (the roll centres migrate a
       few mm over that range, the tyres' own roll compliance is in both cars);
     * handling: understeer gradients within 10 % of each other, the highest lateral
-      acceleration on the circle within 5 %, and the planar model fitted from the rig
-      within 2 % of the linkage car's ay up to 4 m/s^2 (where the equivalent model holds);
+      acceleration on the circle within 5 %, and the planar model fitted from the rig (roll
+      centres and link compliance steer) within 1 % of the linkage car's ay up to 4 m/s^2
+      (where the equivalent model holds);
     * the report names where they part."""
     from vehicle.derived import derive
     from vehicle.linkage import compare
@@ -271,8 +274,8 @@ def test_steady_turn_towards_the_limit_both_axles(tmp_path):
     assert measured == pytest.approx(expected, rel=0.03)
     assert lk["understeer_gradient"] == pytest.approx(eq["understeer_gradient"], rel=0.10)
     assert lk["max_ay"] == pytest.approx(eq["max_ay"], rel=0.05)
-    for row in st["planar"]["planar_rig_rc"]:
+    for row in st["planar"]["planar_rig_rc_compliance"]:
         if row["ay"] <= 4.0:
-            assert abs(row["ay_error"]) < 0.02, row
+            assert abs(row["ay_error"]) < 0.01, row
     md = compare.report_markdown(res)
     assert "Steady turn towards the limit" in md and "first above 5 %" in md

@@ -181,13 +181,19 @@ class NumpyLinear(Tyre):
         return out
 
 
-def test_numpy_path_matches_compiled_and_is_vectorised(sedan):
-    f = sedan.raw["tyre"]["fiala"]
+def _linear_tyres(params):
+    """The preset's linear tyre twice: the shipped (compiled) one and the plain-NumPy one."""
+    f = params.raw["tyre"]["fiala"]
     lin = LinearTyre(unloaded_radius=f["unloaded_radius"], width=f["width"],
                      vertical_stiffness=f["vertical_stiffness"],
                      vertical_damping=f["vertical_damping"], cslip=f["cslip"],
                      calpha=f["calpha"])
-    py = NumpyLinear(f["calpha"], f["cslip"], f["unloaded_radius"], f["vertical_stiffness"])
+    return lin, NumpyLinear(f["calpha"], f["cslip"], f["unloaded_radius"],
+                            f["vertical_stiffness"])
+
+
+def test_numpy_path_matches_compiled_and_is_vectorised(sedan):
+    lin, py = _linear_tyres(sedan)
     comp, nump = PlanarModel(sedan, lin), PlanarModel(sedan, py)
     kw = dict(steer=[lane_change, 0.01], mode="free", v0=[20.0, 25.0], drive=[200.0, 0.0])
     a = comp.simulate(1.0, 2e-3, **kw)
@@ -267,3 +273,39 @@ def test_magic_formula_tyre_runs_compiled_and_matches_tyre_forces():
     a = mdl.simulate(0.04, 1e-3, steer=lane_change, speed=20.0, backend="numpy")
     b = mdl.simulate(0.04, 1e-3, steer=lane_change, speed=20.0)
     np.testing.assert_allclose(a["fy_fl"], b["fy_fl"], rtol=1e-10, atol=1e-9)
+
+
+def test_compliance_steer_closed_form_and_backends(sedan):
+    """Compliance steer (k_fy, k_mz per axle): at a steady state every wheel's recorded angle
+    is its kinematic one plus k_fy Fy + k_mz Mz (1e-9 rad), the understeer gradient grows by
+    the closed form -k_fy (Fy_fl + Fy_fr) / (2 ay) (the mean front steer change per ay;
+    3 %: the two front wheels' unequal angles), and the NumPy backend (a user's Python
+    tyre) reproduces the compiled one (1e-9)."""
+    p = load_preset("sedan", {"steering.ackermann": 0.0})
+    k_fy = -2.0e-6                                   # rad/N, toe-out under cornering force
+    comp = ((k_fy, 0.0), (0.0, 0.0))
+    rigid, soft = PlanarModel(p), PlanarModel(p, compliance_steer=comp)
+    v, delta = 20.0, 0.01
+    r0 = rigid.simulate(6.0, 1e-3, steer=delta, speed=v, output_every=50).case(0)
+    r1 = soft.simulate(6.0, 1e-3, steer=delta, speed=v, output_every=50).case(0)
+    for w in ("fl", "fr"):
+        assert r1[f"steer_{w}"][-1] == pytest.approx(delta + k_fy * r1[f"fy_{w}"][-1], abs=1e-9)
+    assert r1["steer_rl"][-1] == pytest.approx(0.0, abs=1e-12)
+    L = p.wheelbase
+
+    def gradient(r):
+        return (delta - L * r["yaw_rate"][-1] / v) / r["ay"][-1]
+
+    expected = -k_fy * (r1["fy_fl"][-1] + r1["fy_fr"][-1]) / (2 * r1["ay"][-1])
+    assert gradient(r1) - gradient(r0) == pytest.approx(expected, rel=0.03)
+    assert expected > 2e-4                            # a visible effect (> 0.1 deg/g)
+    # both backends, with compliance on both axles and an aligning-moment term
+    lin, py = _linear_tyres(sedan)
+    both = ((k_fy, 1e-5), (-5e-7, 1e-5))
+    kw = dict(steer=[lane_change, 0.01], mode="free", v0=[20.0, 25.0], drive=[200.0, 0.0])
+    a = PlanarModel(sedan, lin, compliance_steer=both).simulate(1.0, 2e-3, **kw)
+    b = PlanarModel(sedan, py, compliance_steer=both).simulate(1.0, 2e-3, **kw)
+    assert b.meta["backend"] == "numpy"
+    for name in ("yaw_rate", "ay", "steer_fl", "steer_rr", "fy_rl"):
+        np.testing.assert_allclose(b[name], a[name], rtol=1e-9, atol=1e-9, err_msg=name)
+    assert np.max(np.abs(a["steer_rr"])) > 1e-4        # the rear steered by compliance

@@ -72,9 +72,11 @@ PEAK_TIME_TARGET = 0.030  # s
 
 
 def planar_counterpart(mujoco_result, params, tyre, load_transfer: str = "roll_stiffness",
-                       dt: float = 1e-3, roll_centres=(0.0, 0.0)) -> dict:
+                       dt: float = 1e-3, roll_centres=(0.0, 0.0),
+                       compliance_steer=((0.0, 0.0), (0.0, 0.0))) -> dict:
     """The planar model driven like the MuJoCo run: the same road-wheel steer command and
-    the MuJoCo car's CG speed as the prescribed speed (the book's v_cog input)."""
+    the MuJoCo car's CG speed as the prescribed speed (the book's v_cog input);
+    ``roll_centres`` and ``compliance_steer`` as vehicle.analytic.planar.PlanarModel."""
     from vehicle.analytic.planar import PlanarModel, simulate_cases
 
     t = mujoco_result["time"]
@@ -88,7 +90,8 @@ def planar_counterpart(mujoco_result, params, tyre, load_transfer: str = "roll_s
     def speed_fn(tt):
         return np.interp(np.asarray(tt) + t0, t, speed)
 
-    model = PlanarModel(params, tyre, load_transfer=load_transfer, roll_centres=roll_centres)
+    model = PlanarModel(params, tyre, load_transfer=load_transfer, roll_centres=roll_centres,
+                        compliance_steer=compliance_steer)
     every = max(1, int(round((t[1] - t[0]) / dt)))
     n_steps = int(round(t_end / dt))
     while n_steps % every:

@@ -158,6 +158,12 @@ class Simulation:
         self._lengthspring0 = m.tendon_lengthspring.copy()
         self.pipeline = TyrePipeline(m, self.data, wheels, car_rows, tyres, self.road,
                                      patch_geoms)
+        if not self.pipeline.python_tyres:
+            # the process-wide C callback is compiled once per process (~1 s); doing it
+            # here keeps it out of the first run's wall time and real-time factor
+            from vehicle.contact import compiled_callback
+
+            compiled_callback()
         self.reset()
 
     # -------------------------------------------------------------------------------------

@@ -30,7 +30,11 @@ Per-wheel steer (not the seed's single delta): the front wheels follow the MuJoC
 Ackermann law (vehicle.contact), from the commanded mean road-wheel angle d clamped to
 ``steering.max_road_wheel_angle``:
     delta_side = d + ack (atan(L tan d / (L - side (t_f / 2) tan d)) - d),  side +1 left.
-Rear wheels are not steered. Roll, pitch and camber are neglected (gamma = 0).
+Rear wheels are not steered, except by compliance: with ``compliance_steer`` (per axle
+k_fy [rad/N], k_mz [rad/(N m)], e.g. a linkage's from the K&C rig) every wheel's angle is
+its kinematic one plus k_fy Fy + k_mz Mz of its own tyre forces at the previous evaluation
+of the model (half a step earlier in RK4; the tyres' relaxation lag is ~100 times longer).
+Roll, pitch and camber are neglected (gamma = 0).
 
 Quasi-static load transfer, Fz_i = Fz0_i + c_ay,i ay + c_ax,i ax (static loads Fz0 of
 vehicle.derived; clipped at 0 for the tyre when a wheel lifts):
@@ -149,7 +153,7 @@ OMEGA_EPS = 1.0  # rad/s, brake-torque sign smoothing
 K_M, K_IZ, K_WB, K_HTF, K_ACK, K_SMAX, K_TMAX, K_PMAX, K_VLOW, K_MU, NK = range(11)
 # per-wheel constants
 (W_X, W_Y, W_FZ0, W_CAY, W_CAX, W_R0, W_KZ, W_IW, W_DSPLIT, W_BSPLIT, W_SIDX,
- NWC) = range(12)
+ W_KFY, W_KMZ, NWC) = range(14)
 # per-wheel work rows (also the recorded per-wheel quantities)
 (R_STEER, R_ALPHA, R_KAPPA, R_FZ, R_FX, R_FY, R_MZ, R_OMEGA, R_TD, R_TB, R_VXW, R_DEN,
  R_RE, R_MY, NR) = range(15)
@@ -422,6 +426,13 @@ def _run_case(ci, wc, tp, model, steer, u1, u2, mode, s0, dt, n_steps, every, to
     half = 0.5 * dt
     last_cmd = math.nan
     st = 0.0
+    # compliance steer (PlanarModel's compliance_steer): each wheel's angle is its
+    # kinematic one plus k_fy Fy + k_mz Mz of its forces at the previous evaluation
+    comp = False
+    for w in range(4):
+        if wc[w, W_KFY] != 0.0 or wc[w, W_KMZ] != 0.0:
+            comp = True
+    kin = np.zeros(4)
     for k in range(n_steps + 1):
         for stage in range(4):
             if stage == 0:
@@ -447,6 +458,14 @@ def _run_case(ci, wc, tp, model, steer, u1, u2, mode, s0, dt, n_steps, every, to
             if steer[j] != last_cmd:  # same command: same per-wheel angles and trig
                 st = _steer_terms(steer[j], ci, wk, cs, sn)
                 last_cmd = steer[j]
+                for w in range(4):
+                    kin[w] = wk[R_STEER, w]
+            if comp:
+                for w in range(4):
+                    dw = kin[w] + wc[w, W_KFY] * wk[R_FY, w] + wc[w, W_KMZ] * wk[R_MZ, w]
+                    wk[R_STEER, w] = dw
+                    cs[w] = math.cos(dw)
+                    sn[w] = math.sin(dw)
             vx, ax, ay, fc, it, res = _eval(j, tmp, ci, wc, tp, model, u1, u2, mode, cs, sn,
                                             ga_x, ga_y, tol, maxit, kk[stage], wk)
             n_eval += it
@@ -655,10 +674,19 @@ def _run_numpy(cst, wc, tyre, side, mode, steer, u1, u2, s0, dt, n_steps, every,
     max_res = np.zeros(n)
     free = mode == MODE_FREE
 
+    comp = bool(np.any(wc[:, :, W_KFY] != 0.0) or np.any(wc[:, :, W_KMZ] != 0.0))
+    last_wk = None
+
     def ev(j, state, ax0, ay0):
-        nonlocal n_eval, max_it, max_res
-        r = _eval_np(j, state, cst, wc, tyre, side, mode, u1, u2,
-                     _steer_terms_np(steer[:, j], cst), ax0, ay0, tol, maxit)
+        nonlocal n_eval, max_it, max_res, last_wk
+        steer_t = _steer_terms_np(steer[:, j], cst)
+        if comp and last_wk is not None:     # as _run_case: forces of the last evaluation
+            st, delta, _, _ = steer_t
+            delta = delta + wc[:, :, W_KFY] * last_wk[R_FY] + wc[:, :, W_KMZ] * last_wk[R_MZ]
+            steer_t = (st, delta, np.cos(delta), np.sin(delta))
+        r = _eval_np(j, state, cst, wc, tyre, side, mode, u1, u2, steer_t, ax0, ay0, tol,
+                     maxit)
+        last_wk = r[7]
         n_eval = n_eval + r[5]
         max_it = np.maximum(max_it, r[5])
         max_res = np.maximum(max_res, r[6])
@@ -732,7 +760,8 @@ class PlanarModel:
 
     def __init__(self, params: VehicleParams, tyre=None, *, load_transfer="roll_stiffness",
                  roll_stiffness="suspension", roll_shift=False, derived: Derived | None = None,
-                 roll_centres: tuple[float, float] = (0.0, 0.0)):
+                 roll_centres: tuple[float, float] = (0.0, 0.0),
+                 compliance_steer: tuple = ((0.0, 0.0), (0.0, 0.0))):
         from vehicle.tyres import make_tyre
 
         if load_transfer not in ("roll_stiffness", "geometric"):
@@ -750,6 +779,12 @@ class PlanarModel:
         # on the ground); others, e.g. a linkage's from the K&C rig, give Milliken's
         # geometric term and shorten the sprung CG's lever h' to the roll axis
         self.roll_centres = (float(roll_centres[0]), float(roll_centres[1]))
+        # compliance steer per axle (front, rear): (k_fy [rad/N], k_mz [rad/(N m)]), each
+        # wheel steering (ISO, + left) by k_fy Fy + k_mz Mz of its own forces in ISO-W (the
+        # same coefficients on both sides: the mirror image flips Fy, Mz and the steer);
+        # e.g. a linkage's link compliance from the K&C rig (vehicle.linkage.kc,
+        # compliance_steer_per_fy / _per_mz). Zero: rigid steering.
+        self.compliance_steer = tuple((float(a), float(b)) for a, b in compliance_steer)
         self.roll_shift = bool(roll_shift)
         d = self.derived
         self.mass = d.total_mass
@@ -817,6 +852,7 @@ class PlanarModel:
             w[i, W_DSPLIT] = ds[axle_i] / 2
             w[i, W_BSPLIT] = bs[axle_i] / 2
             w[i, W_SIDX] = 0.0 if side > 0 else 1.0
+            w[i, W_KFY], w[i, W_KMZ] = self.compliance_steer[axle_i]
         return w
 
     def _constants(self) -> np.ndarray:

@@ -109,30 +109,43 @@ def run_pair(preset: str = "sedan", front: str = "double_wishbone", rear: str = 
     for i, axle in enumerate(AXLES):
         if (front, rear)[i] != EQUIVALENT:
             out["roll_centre"][axle] = roll_centre_migration(lcar.params, lcar.tyre, i)
-    rcs = tuple(out["roll_centre"][a]["design_height"] if a in out["roll_centre"] else 0.0
-                for a in AXLES)
+    rc = out["roll_centre"]
+    rcs = tuple(rc[a]["design_height"] if a in rc else 0.0 for a in AXLES)
+    comp = tuple((rc[a]["compliance_steer_per_fy"], rc[a]["compliance_steer_per_mz"])
+                 if a in rc else (0.0, 0.0) for a in AXLES)
     out["planar_roll_centres"] = list(rcs)
+    out["planar_compliance_steer"] = [list(c) for c in comp]
+    variants = planar_variants(rcs, comp)
     for case, r in runs[LINKAGE].items():
-        out["runs"][case]["planar"] = _planar_fits(r, lcar, rcs)
+        out["runs"][case]["planar"] = _planar_fits(r, lcar, variants)
     if steady_turn:
-        out["steady_turn"] = steady_turn_pair(preset, cars, lcar, rcs)
+        out["steady_turn"] = steady_turn_pair(preset, cars, lcar, variants)
     return out
 
 
-def _planar_fits(result, car, rcs) -> dict:
-    """NRMSE of the planar model (roll centres on the ground, and fitted from the rig)
-    driven by ``result``'s steer and speed, against ``result``."""
+def planar_variants(rcs, comp) -> dict:
+    """The planar models compared with the linkage car: the seed's equivalent model (roll
+    centres on the ground, rigid steering), with the rig's roll-centre heights, and with
+    those and the rig's link compliance steer (vehicle.analytic.planar.PlanarModel)."""
+    return {"planar_ground_rc": {"roll_centres": (0.0, 0.0)},
+            "planar_rig_rc": {"roll_centres": rcs},
+            "planar_rig_rc_compliance": {"roll_centres": rcs, "compliance_steer": comp}}
+
+
+def _planar_fits(result, car, variants) -> dict:
+    """NRMSE of each planar variant driven by ``result``'s steer and speed, against
+    ``result``."""
     from vehicle.correlation import planar_counterpart
 
     fits = {}
-    for label, pair in (("planar_ground_rc", (0.0, 0.0)), ("planar_rig_rc", rcs)):
-        pl = planar_counterpart(result, car.params, car.tyre, roll_centres=pair)
+    for label, kw in variants.items():
+        pl = planar_counterpart(result, car.params, car.tyre, **kw)
         fits[label] = {ch: mm.as_dict() for ch, mm in
                        compare(result.channels, pl, ["ay", "yaw_rate"]).items()}
     return fits
 
 
-def steady_turn_pair(preset: str, cars: dict, lcar, rcs) -> dict:
+def steady_turn_pair(preset: str, cars: dict, lcar, variants: dict) -> dict:
     """ISO 4138 r40 (left) for both cars; the planar models driven by the linkage car's
     steer and speed, binned by its lateral acceleration."""
     from vehicle.correlation import planar_counterpart
@@ -156,8 +169,8 @@ def steady_turn_pair(preset: str, cars: dict, lcar, rcs) -> dict:
     ok = t >= 3.0
     edges = np.arange(0.0, float(np.max(ay[ok])) + 1.0, 1.0)
     planar = {}
-    for label, pair in (("planar_ground_rc", (0.0, 0.0)), ("planar_rig_rc", rcs)):
-        pl = planar_counterpart(lk, lcar.params, lcar.tyre, roll_centres=pair)
+    for label, kw in variants.items():
+        pl = planar_counterpart(lk, lcar.params, lcar.tyre, **kw)
         p_ay = np.interp(t, pl["time"], pl["ay"])
         p_r = np.interp(t, pl["time"], pl["yaw_rate"])
         rows = []
@@ -223,6 +236,8 @@ def roll_centre_migration(params, tyre, axle: int = 0, max_deg: float = 4.0,
             "compliance": s.hp.compliance,
             "compliance_toe_per_fy_tyre": float(s.design["compliance_toe_per_fy_tyre"]),
             "compliance_understeer": float(s.design["compliance_understeer"]),
+            "compliance_steer_per_fy": float(s.design["compliance_steer_per_fy"]),
+            "compliance_steer_per_mz": float(s.design["compliance_steer_per_mz"]),
             "pneumatic_trail": float(s.design["pneumatic_trail"])}
 
 
@@ -235,17 +250,22 @@ def _pct(x) -> str:
     return f"{100 * x:.2f} %"
 
 
+PLANAR_LABELS = {"planar_ground_rc": "ground RC", "planar_rig_rc": "rig RC",
+                 "planar_rig_rc_compliance": "rig RC + compliance"}
+
+
 def _planar_table(result: dict) -> list[str]:
     z = result["planar_roll_centres"]
     rows = ["", "## The equivalent planar model against the linkage car", "",
-            f"NRMSE; roll centres on the ground, and fitted from the rig (front "
-            f"{1000 * z[0]:.1f} mm, rear {1000 * z[1]:.1f} mm):", "",
-            "| case | ay, ground RC | ay, rig RC | yaw rate, ground RC | yaw rate, rig RC |",
-            "|---|---|---|---|---|"]
+            "NRMSE of ay / yaw rate; the seed's model (roll centres on the ground, rigid "
+            f"steering), with the rig's roll centres (front {1000 * z[0]:.1f} mm, rear "
+            f"{1000 * z[1]:.1f} mm), and with those and the rig's link compliance steer:", "",
+            "| case | " + " | ".join(PLANAR_LABELS.values()) + " |",
+            "|---|" + "---|" * len(PLANAR_LABELS)]
     for case, run in result["runs"].items():
-        g, f = run["planar"]["planar_ground_rc"], run["planar"]["planar_rig_rc"]
-        rows.append(f"| {case} | {_pct(g['ay']['nrmse'])} | {_pct(f['ay']['nrmse'])} | "
-                    f"{_pct(g['yaw_rate']['nrmse'])} | {_pct(f['yaw_rate']['nrmse'])} |")
+        cells = [f"{_pct(run['planar'][k]['ay']['nrmse'])} / "
+                 f"{_pct(run['planar'][k]['yaw_rate']['nrmse'])}" for k in PLANAR_LABELS]
+        rows.append(f"| {case} | " + " | ".join(cells) + " |")
     return rows
 
 
@@ -271,14 +291,13 @@ def _steady_turn_table(st: dict) -> list[str]:
         lines.append(f"| {r['ay']:.2f} | {r['steer_eq_deg']:.3f} / {r['steer_lk_deg']:.3f} | "
                      f"{100 * r['steer_diff']:+.1f} % | {r['roll_eq_deg']:.2f} / "
                      f"{r['roll_lk_deg']:.2f} | {100 * r['roll_diff']:+.1f} % |")
-    lines += ["", "The planar model driven by the linkage car's steer and speed on the circle "
-              "(relative error of its mean in 1 m/s2 bins of the linkage car's ay):", "",
-              "| ay [m/s2] | ay error, ground RC | ay error, rig RC | yaw rate error, ground "
-              "RC | yaw rate error, rig RC |", "|---|---|---|---|---|"]
-    for g, f in zip(st["planar"]["planar_ground_rc"], st["planar"]["planar_rig_rc"]):
-        lines.append(f"| {g['ay']:.2f} | {100 * g['ay_error']:+.2f} % | "
-                     f"{100 * f['ay_error']:+.2f} % | {100 * g['yaw_rate_error']:+.2f} % | "
-                     f"{100 * f['yaw_rate_error']:+.2f} % |")
+    lines += ["", "The planar models driven by the linkage car's steer and speed on the circle "
+              "(relative error of their mean ay in 1 m/s2 bins of the linkage car's ay):", "",
+              "| ay [m/s2] | " + " | ".join(PLANAR_LABELS.values()) + " |",
+              "|---|" + "---|" * len(PLANAR_LABELS)]
+    for i, g in enumerate(st["planar"]["planar_ground_rc"]):
+        cells = [f"{100 * st['planar'][k][i]['ay_error']:+.2f} %" for k in PLANAR_LABELS]
+        lines.append(f"| {g['ay']:.2f} | " + " | ".join(cells) + " |")
     return lines
 
 

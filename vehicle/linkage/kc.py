@@ -86,6 +86,7 @@ BUMP_STEP = 0.005       # m between points of the bump curves
 ROLL_MAX = math.radians(4.0)
 ROLL_POINTS = 33
 TEST_FORCE = 1000.0     # N applied at the contact patch
+TEST_MOMENT = 100.0     # N m about z on the upright (an aligning moment)
 AXLE_CORNERS = {"front": (("fl", 1), ("fr", -1)), "rear": (("rl", 1), ("rr", -1))}
 PAD_MASS, CARRIER_MASS = 50.0, 10.0   # kg, only for runs under mj_step
 
@@ -564,6 +565,13 @@ def design_point(rig: KCRig, h: float = FD_STEP) -> dict:
     t_p = rig.tyre.pneumatic_trail(der_axle.static_corner_load)
     c_tyre = rig.link_compliance(inboard, [np.array([0, 0, -t_p * f[1]]) for f in inboard])[0]
     c_per_n = c_tyre["toe"] / TEST_FORCE
+    # the same as steer coefficients of the planar model (vehicle.analytic.planar,
+    # compliance_steer): ISO steer of the left wheel per N of its Fy and per N m of its Mz
+    # (ISO-W; the right wheel is the mirror image), from forces on both wheels mirrored
+    k_fy = -rig.link_compliance([np.array([0, c.side * TEST_FORCE, 0]) for c in rig.ids]
+                                )[0]["toe"] / TEST_FORCE
+    k_mz = -rig.link_compliance([np.zeros(3)] * 2, [np.array([0, 0, c.side * TEST_MOMENT])
+                                                    for c in rig.ids])[0]["toe"] / TEST_MOMENT
     # steady-state understeer from that compliance steer: each wheel steers by c Fy_wheel,
     # Fy_wheel = m_axle a_y / 2 (vehicle.conventions: toe-out of the outer front wheel is
     # understeer, of the outer rear wheel oversteer)
@@ -598,6 +606,7 @@ def design_point(rig: KCRig, h: float = FD_STEP) -> dict:
         "compliance_toe_per_fx": c_fx["toe"] / TEST_FORCE,
         "pneumatic_trail": t_p, "compliance_toe_per_fy_tyre": c_per_n,
         "compliance_understeer": us_compliance,
+        "compliance_steer_per_fy": k_fy, "compliance_steer_per_mz": k_mz,
         "longitudinal_compliance": -c_fx["wheel_centre"][0] / TEST_FORCE,
     }
 
