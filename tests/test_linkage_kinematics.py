@@ -142,16 +142,23 @@ def test_corner_is_a_one_dof_linkage(kind):
         assert np.max(np.abs(r)) < 1e-12                      # closed at qpos0 = design
         assert m.nv - np.linalg.matrix_rank(jac) == 2         # travel + spin
         names = {m.joint(i).name for i in range(m.njnt)}
-        assert {"spin", "lower_arm"} <= names and "rack" not in names
+        travel = build.TRAVEL_JOINT[FILES[kind]]
+        assert {"spin", travel} <= names and "rack" not in names
 
 
 @pytest.mark.parametrize("kind", FILES)
 def test_joint_signs_positive_in_bump(rigs, kind):
+    """The travel joint (lower-arm hinge, rad; strut slide, m) moves positive in bump on
+    both sides: the hinge by ~L_arm^-1 rad per m, the slide by about its motion ratio."""
     rig = rigs[kind]
     rig.set_travel(0.02, 0.02)
-    left, right = (m["arm_angle"] for m in rig.measure())
+    left, right = (m["travel_joint"] for m in rig.measure())
     rig.reset()
-    assert left > 0.02 and right == pytest.approx(left, rel=1e-9)
+    assert right == pytest.approx(left, rel=1e-9)
+    if FILES[kind] == "double_wishbone":
+        assert 0.04 < left < 0.1                      # rad: ~3 rad/m on a ~0.35 m arm
+    else:
+        assert 0.017 < left < 0.02                    # m: the strut's motion ratio ~0.95
 
 
 @pytest.mark.parametrize("kind", FILES)

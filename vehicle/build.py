@@ -108,7 +108,7 @@ def build_car(params: VehicleParams, tyre, name: str = "car") -> mjcf.RootElemen
             # on the ground under the axle line on the centreline
             site.pos = lcar.corner_site(params, CORNER_AXLE[i])
             c = lcar.build_car_corner(linkage, corner, side, axle, BUMP_STOP_DAMPING)
-            arb_coef[corner] = 1.0 / linkage.arm_rate
+            arb_coef[corner] = 1.0 / linkage.travel_rate
         else:
             c = _corner(corner_template, corner, axle, ad, tyre, steered=CORNER_AXLE[i] == 0,
                         max_steer=raw["steering"]["max_road_wheel_angle"])

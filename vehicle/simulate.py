@@ -322,7 +322,7 @@ class Simulation:
 
 def _travel_scale(params: VehicleParams, tyre, axle: int) -> float:
     """Wheel travel [m] per unit of the corner's suspension joint: 1 for the equivalent
-    slide, 1 / lower_arm_rate for a linkage corner's arm hinge (vehicle.linkage.car)."""
+    slide, 1 / travel_rate for a linkage corner's travel joint (vehicle.linkage.car)."""
     if params.axles[axle].type not in names.LINKAGE_TYPES:
         return 1.0
     from vehicle.linkage.car import travel_scale

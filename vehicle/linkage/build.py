@@ -19,11 +19,15 @@ Double wishbone (4 joint DOF, 3 constraint equations -> 1 DOF of travel):
     rear axle): the spatial tendon ``tie_rod`` from its inner ball joint on the body to the
     steering arm, held by the equality ``tie_rod`` (a rigid link with ball joints at both
     ends, less its own spin).
-MacPherson strut (5 joints, 4 equations -> 1 DOF):
+MacPherson strut (4 joint DOF, 3 constraint equations -> 1 DOF of travel):
     body -- ball ``strut_top`` (top mount) -- strut rod -- slide ``strut`` along the strut
-    axis -- upright (the strut tube and knuckle) -- hinge ``spin`` -- wheel;
-    body -- hinge ``lower_arm`` -- lower arm, closed on the upright by the connect
-    ``lower_ball``; tie rod as above.
+    axis -- upright (the strut tube and knuckle) -- hinge ``spin`` -- wheel; the lower arm
+    is its two legs, the spatial tendons ``lower_link_front`` and ``lower_link_rear`` from
+    the body pivots to the lower ball joint on the upright (the hinged A-arm exactly, as
+    the double wishbone's upper arm; its mass goes to the upright); tie rod as above.
+Travel joint (:data:`TRAVEL_JOINT`): the lower-arm hinge of a double wishbone, the strut
+slide of a MacPherson -- the corner's one free coordinate besides the steer; the car names
+it ``suspension`` (vehicle.names) and puts the bump stops and the anti-roll bar on it.
 Steering: the equality ``tie_rod`` is MuJoCo's single-tendon equality, length - design
 length = ``eq_data[0]``; that datum is the tie rod's length change [m] (positive longer),
 zero on a rear axle (a fixed toe link) and written by the tyre kernel on a steered axle
@@ -38,18 +42,18 @@ Spring and damper: the spatial tendon ``spring`` between the seats ``spring_uppe
 length and the damper as tendon damping (coil-over: the damper shares the spring's motion
 ratio).
 
-Joint signs: the arm hinges turn positive in bump on both sides (their axes are oriented so
-that the ball joint rises), the strut slide is positive in bump (axis towards the top
-mount), spin is +y on both sides (positive rolling forward; frames are never mirrored, only
+Joint signs: the lower-arm hinge turns positive in bump on both sides (its axis is
+oriented so that the ball joint rises), the strut slide is positive in bump (axis towards
+the top mount), spin is +y on both sides (positive rolling forward; frames are never mirrored, only
 the hardpoints are). The upright's frame has its y axis along the spin axis and the wheel
 is its child on ``spin`` -- what the tyre kernel (vehicle.contact) reads.
 
-Anti-roll bar hook: the site ``arb_link`` on the lower arm (the drop link's lower end) and
-the hinge ``lower_arm``. A bar of wheel rate ``k_bar`` (vehicle.conventions) is a fixed
-tendon over the two ``lower_arm`` hinges (coef +1 left, -1 right) with stiffness
-``k_bar / (dtheta/ds)**2``, dtheta/ds the arm rotation per wheel travel that the K&C rig
-reports (vehicle.linkage.kc, ``lower_arm_rate``); a bar through drop links is a spatial
-tendon pair from ``arb_link``.
+Anti-roll bar hook: the site ``arb_link`` (the drop link's lower end, on the lower arm of a
+double wishbone, on the upright of a MacPherson) and the travel joint. A bar of wheel rate
+``k_bar`` (vehicle.conventions) is a fixed tendon over the two travel joints with
+coefficients +-1/rate, rate = d(joint)/ds the joint motion per wheel travel that the K&C
+rig reports (vehicle.linkage.kc, ``travel_joint_rate``); a bar through drop links would be
+a spatial tendon pair from ``arb_link``.
 
 Loop closure and statics with MuJoCo's own constraint definitions: :func:`close_loops`
 (Newton steps on the equality residuals ``efc_pos`` with their Jacobian ``efc_J``) and
@@ -70,6 +74,12 @@ from vehicle.linkage.hardpoints import DOUBLE_WISHBONE, MCPHERSON, Hardpoints, s
 UPRIGHT, WHEEL, SPIN = "upright", "wheel", "spin"    # as vehicle.names
 LOWER_ARM, STRUT = "lower_arm", "strut"
 UPPER_LINK_FRONT, UPPER_LINK_REAR = "upper_link_front", "upper_link_rear"   # tendons, equalities
+LOWER_LINK_FRONT, LOWER_LINK_REAR = "lower_link_front", "lower_link_rear"   # (MacPherson)
+#: each type's travel joint (see the module docstring)
+TRAVEL_JOINT = {DOUBLE_WISHBONE: LOWER_ARM, MCPHERSON: STRUT}
+#: each type's legs (spatial tendons closing an A-arm on the upright's ball joint)
+LEGS = {DOUBLE_WISHBONE: (UPPER_LINK_FRONT, UPPER_LINK_REAR),
+        MCPHERSON: (LOWER_LINK_FRONT, LOWER_LINK_REAR)}
 LOWER_BALL, UPPER_BALL, STRUT_TOP = "lower_ball", "upper_ball", "strut_top"
 SPRING, TIE_ROD = "spring", names.TIE_ROD_EQUALITY   # tendons; TIE_ROD is also an equality
 SITE_WHEEL_CENTRE, SITE_CONTACT = "wheel_centre", "contact"
@@ -156,29 +166,32 @@ def build_corner(hp: Hardpoints, side: int, name: str = "corner",
     # the tie rod's inner ball joint, fixed to the body (its length is the steering input)
     inner_site = wb.add("site", name="tie_rod_inner", pos=list(h["tie_rod_inner"]), size=[0.01])
 
-    # lower arm, hinged on the body
     lf, lr, lb = h["lower_arm_front"], h["lower_arm_rear"], h["lower_ball"]
     lmid = 0.5 * (lf + lr)
-    lower = wb.add("body", name=LOWER_ARM, pos=list(lmid))
-    _inertial(lower, hp.masses["lower_arm"], ARM_INERTIA, pos=(lb - lmid) * 0.5)
-    lower.add("joint", name=LOWER_ARM, type="hinge", axis=list(arm_axis(lf, lr, lb)),
-              pos=[0, 0, 0])
-    _capsule(lower, lf - lmid, lb - lmid)
-    _capsule(lower, lr - lmid, lb - lmid)
-    lower.add("site", name=SITE_ARB, pos=list(h["arb_link"] - lmid), size=[0.01])
+
+    def legs(front, rear, ball_site, names, key):
+        """Close an A-arm (pivots ``front``, ``rear`` on the body) on ``ball_site``."""
+        for leg, pivot in zip(names, (front, rear)):
+            site = wb.add("site", name=f"{leg}_pivot", pos=list(pivot), size=[0.01])
+            t = c.tendon.add("spatial", name=leg, width=0.012, rgba=[0.35, 0.35, 0.38, 1])
+            t.add("site", site=site)
+            t.add("site", site=ball_site)
+            link(t, key)
 
     if h.type == DOUBLE_WISHBONE:
-        # upright on the lower ball joint (child of the lower arm)
+        # lower arm, hinged on the body; the upright on its ball joint
+        lower = wb.add("body", name=LOWER_ARM, pos=list(lmid))
+        _inertial(lower, hp.masses["lower_arm"], ARM_INERTIA, pos=(lb - lmid) * 0.5)
+        lower.add("joint", name=LOWER_ARM, type="hinge", axis=list(arm_axis(lf, lr, lb)),
+                  pos=[0, 0, 0])
+        _capsule(lower, lf - lmid, lb - lmid)
+        _capsule(lower, lr - lmid, lb - lmid)
+        lower.add("site", name=SITE_ARB, pos=list(h["arb_link"] - lmid), size=[0.01])
         upright = lower.add("body", name=UPRIGHT, pos=list(wc - lmid))
         upright.add("joint", name=LOWER_BALL, type="ball", pos=list(lb - wc))
         uf, ur, ub = h["upper_arm_front"], h["upper_arm_rear"], h["upper_ball"]
         ball = upright.add("site", name=UPPER_BALL, pos=list(ub - wc), size=[0.012])
-        for leg, pivot in ((UPPER_LINK_FRONT, uf), (UPPER_LINK_REAR, ur)):
-            site = wb.add("site", name=f"{leg}_pivot", pos=list(pivot), size=[0.01])
-            t = c.tendon.add("spatial", name=leg, width=0.012, rgba=[0.35, 0.35, 0.38, 1])
-            t.add("site", site=site)
-            t.add("site", site=ball)
-            link(t, "upper_link")
+        legs(uf, ur, ball, LEGS[DOUBLE_WISHBONE], "upper_link")
         upright.add("site", name=SITE_KINGPIN_LOWER, pos=list(lb - wc), size=[0.012])
         upright.add("site", name=SITE_KINGPIN_UPPER, pos=list(ub - wc), size=[0.012])
         _capsule(upright, lb - wc, ub - wc, radius=0.02, rgba=(0.55, 0.3, 0.2, 1))
@@ -205,10 +218,10 @@ def build_corner(hp: Hardpoints, side: int, name: str = "corner",
         _capsule(upright, h["strut_lower"] - wc, h["spring_lower"] - wc, radius=0.03,
                  rgba=(0.55, 0.3, 0.2, 1))
         _capsule(upright, lb - wc, h["strut_lower"] - wc, radius=0.02, rgba=(0.55, 0.3, 0.2, 1))
-        lower.add("site", name=LOWER_BALL, pos=list(lb - lmid), size=[0.01])
-        c.equality.add("connect", name=LOWER_BALL, body1=lower, body2=upright,
-                       anchor=list(lb - lmid), solref=list(LINKAGE_SOLREF))
-        upright_mass = hp.masses["upright"]
+        ball = upright.add("site", name=LOWER_BALL, pos=list(lb - wc), size=[0.01])
+        legs(lf, lr, ball, LEGS[MCPHERSON], "lower_link")
+        upright.add("site", name=SITE_ARB, pos=list(h["arb_link"] - wc), size=[0.01])
+        upright_mass = hp.masses["upright"] + hp.masses["lower_arm"]   # the legs are massless
     else:  # pragma: no cover - rejected by the loader
         raise ValueError(h.type)
 
@@ -335,5 +348,5 @@ def equilibrium(model, data, qfrc_applied: np.ndarray | None = None):
 
 
 __all__ = ["build_corner", "SpringSetup", "WheelSetup", "close_loops", "equilibrium",
-           "LINKAGE_SOLREF", "LINKAGE_SOLIMP",
+           "LINKAGE_SOLREF", "LINKAGE_SOLIMP", "TRAVEL_JOINT", "LEGS",
            "arm_axis", "corner_site_position"]

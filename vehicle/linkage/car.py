@@ -10,19 +10,21 @@ What :func:`axle_setup` derives from the hardpoints and the vehicle file (K&C ri
 vehicle.linkage.kc), and :func:`build_car_corner` puts on the chassis:
 
 * masses: the wheel is the equivalent car's (60 % of ``unsprung_mass``, same spin
-  inertia); the arms and strut keep the hardpoint file's masses and the upright takes the
-  rest, so that the moving corner weighs ``unsprung_mass`` and the linkage car has the
+  inertia); the arms and strut keep the hardpoint file's masses (an arm made of two links
+  puts its mass on the upright, vehicle.linkage.build) and the upright takes the rest, so that the moving corner weighs ``unsprung_mass`` and the linkage car has the
   equivalent car's total mass (the comparison isolates kinematics, not mass);
 * spring: coil rate, free length and damper from the wheel rate ``spring_rate`` and wheel
   damping ``damping`` through the motion ratio (kc.spring_setup's formulas), with a preload
   that makes the pad load at design position equal to the equivalent car's *static corner
   load* once the linkage's own weight (measured on the rig with gravity on) is counted: the
   car settles at its design ride height;
-* travel: the lower-arm hinge is named ``suspension`` (vehicle.names); travel [m] =
-  angle / ``arm_rate`` (the rig's dtheta/ds at design; linear, ~1 % off at full bump).
-  The anti-roll bar is a fixed tendon over the two hinges with coefficients +-1/arm_rate (its
-  length is then the travel difference in metres, the equivalent bar's variable) and the
-  bump/rebound stops are the hinge's range, ``[-rebound, bump] * arm_rate``;
+* travel: the corner's travel joint (the lower-arm hinge of a double wishbone, the strut
+  slide of a MacPherson; vehicle.linkage.build.TRAVEL_JOINT) is named ``suspension``
+  (vehicle.names); travel [m] = joint position / ``travel_rate`` (the rig's d(joint)/ds at
+  design; linear, ~1 % off at full bump). The anti-roll bar is a fixed tendon over the two
+  travel joints with coefficients +-1/travel_rate (its length is then the travel
+  difference in metres, the equivalent bar's variable) and the bump/rebound stops are the
+  joint's range, ``[-rebound, bump] * travel_rate``;
 * links: those the hardpoint file's ``[compliance]`` names (tie rod, upper-arm legs) are
   spring-dampers about their design length (vehicle.linkage.build, ``compliant=True``),
   the rest rigid equalities; the K&C rig's kinematics are the rigid closure and its
@@ -44,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vehicle import names
-from vehicle.linkage.build import LINKAGE_SOLIMP, LOWER_ARM, SpringSetup, WheelSetup, \
+from vehicle.linkage.build import LINKAGE_SOLIMP, TRAVEL_JOINT, SpringSetup, WheelSetup, \
     build_corner, corner_site_position
 from vehicle.linkage.hardpoints import Hardpoints, load_hardpoints
 
@@ -61,7 +63,7 @@ class LinkageAxle:
     hp: Hardpoints                  # with the upright mass set (see the module docstring)
     spring: SpringSetup
     wheel: WheelSetup
-    arm_rate: float                 # rad of lower-arm rotation per m of wheel travel
+    travel_rate: float              # travel-joint motion (rad or m) per m of wheel travel
     steer_map: tuple                # per side (left, right): (c1..c5), dl [m] = sum c_k delta^k
     steer_table: tuple              # (tie-rod dl [m], steer left [rad], steer right [rad])
     steer_map_error: float          # rad, max |delta - map^-1| over the fitted range
@@ -127,7 +129,8 @@ def _axle_setup(params, tyre, axle: int) -> LinkageAxle:
     coefs, table, err = steer_map(installed, params["steering.max_road_wheel_angle"]) \
         if axle == 0 else (((0.0,) * STEER_MAP_ORDER,) * 2, (), 0.0)
     return LinkageAxle(axle=axle, hp=hp, spring=spring, wheel=wheel,
-                       arm_rate=float(dp["lower_arm_rate"]), steer_map=coefs, steer_table=table,
+                       travel_rate=float(dp["travel_joint_rate"]), steer_map=coefs,
+                       steer_table=table,
                        steer_map_error=err, steer_per_tie_rod=float(dp["steer_per_tie_rod"]),
                        linkage_weight_at_pad=float(w_pad), spring_pad_load=float(load),
                        design=dp)
@@ -178,9 +181,9 @@ def corner_site(params, axle: int = 0) -> list[float]:
 def build_car_corner(setup: LinkageAxle, corner: str, side: int, axle, bump_stop_damping: float):
     """One linkage corner, named ``corner``, with the car's names and stops (PyMJCF)."""
     c = build_corner(setup.hp, side, corner, setup.spring, setup.wheel, compliant=True)
-    arm = c.find("joint", LOWER_ARM)
+    arm = c.find("joint", TRAVEL_JOINT[setup.hp.type])
     arm.name = names.SUSPENSION_JOINT
-    rate = setup.arm_rate
+    rate = setup.travel_rate
     arm.limited = True
     arm.range = [-axle.rebound_clearance * rate, axle.bump_clearance * rate]
     # negative solref: acceleration-level stiffness/damping, invariant under the change of
@@ -193,7 +196,7 @@ def build_car_corner(setup: LinkageAxle, corner: str, side: int, axle, bump_stop
 
 def travel_scale(params, tyre, axle: int = 0) -> float:
     """Metres of wheel travel per radian of the linkage corner's ``suspension`` hinge."""
-    return 1.0 / axle_setup(params, tyre, axle).arm_rate
+    return 1.0 / axle_setup(params, tyre, axle).travel_rate
 
 
 def is_linkage(axle) -> bool:

@@ -13,8 +13,9 @@ vehicle/build.py), ``[hardpoints]`` (the points below, each ``[x, y, z]``) and `
 (kg of the linkage bodies; the wheel's mass and spin inertia come from the vehicle file)
 and, optionally, ``[compliance]``: the axial stiffness [N/m] of the links that the car
 models as springs (vehicle.linkage.build, ``compliant=True``) -- ``tie_rod`` (the tie rod or
-toe link with its joints and, in front, the steering system behind it) and ``upper_link``
-(each leg of a double wishbone's upper arm with its bushings in series) -- and
+toe link with its joints and, in front, the steering system behind it), ``upper_link``
+(each leg of a double wishbone's upper arm with its bushings in series) and ``lower_link``
+(each leg of a MacPherson's lower arm) -- and
 ``damping_time`` [s], the links' damping c = damping_time * k. Without the section, or for
 a link it does not name, the link is rigid (a MuJoCo equality).
 
@@ -191,7 +192,8 @@ def from_dict(raw: dict, path: Path | None = None) -> Hardpoints:
     return hp
 
 
-COMPLIANT_LINKS = {DOUBLE_WISHBONE: ("tie_rod", "upper_link"), MCPHERSON: ("tie_rod",)}
+COMPLIANT_LINKS = {DOUBLE_WISHBONE: ("tie_rod", "upper_link"),
+                   MCPHERSON: ("tie_rod", "lower_link")}
 DAMPING_TIME = 2.5e-3      # s, default link damping time c / k (see the shipped files)
 
 

@@ -42,8 +42,9 @@ Quantities, per corner, in the body frame (signs: vehicle.conventions; travel s 
   centre is where the left and right lines meet, its height taken above the ground line
   through both contact points. The force method (lateral force at the patch -> change of
   pad force) gives the same point by virtual work and is reported as a check;
-* ``lower_arm_rate``: lower-arm rotation per wheel travel (for an anti-roll bar on the arm
-  hinges, vehicle.linkage.build); ``steer_per_tie_rod``: road-wheel angle per metre of
+* ``travel_joint_rate``: motion of the corner's travel joint per wheel travel (the lower-arm
+  hinge's rad/m of a double wishbone, the strut slide's m/m of a MacPherson; vehicle.
+  linkage.build, TRAVEL_JOINT): the car's travel channel, bar and stops act through it; ``steer_per_tie_rod``: road-wheel angle per metre of
   tie-rod lengthening (the steering input of the car, vehicle.linkage.car).
 
 Bump: both pads move together from -rebound_clearance to +bump_clearance. Roll: the body's
@@ -74,8 +75,8 @@ import numpy as np
 from dm_control import mjcf
 
 from vehicle.linkage.build import (LINKAGE_SOLIMP, LINKAGE_SOLREF, SITE_CONTACT,
-                                   SITE_KINGPIN_LOWER, SITE_KINGPIN_UPPER, SPRING, TIE_ROD, UPPER_LINK_FRONT,
-                                   UPPER_LINK_REAR, UPRIGHT, SpringSetup, WheelSetup,
+                                   SITE_KINGPIN_LOWER, SITE_KINGPIN_UPPER, SPRING, TIE_ROD,
+                                   TRAVEL_JOINT, LEGS, UPRIGHT, SpringSetup, WheelSetup,
                                    build_corner, close_loops, corner_site_position, equilibrium)
 from vehicle.conventions import GRAVITY
 from vehicle.linkage.hardpoints import (SHIPPED, TYPES, HardpointError, Hardpoints,
@@ -121,9 +122,12 @@ def _wheel_setup(params, tyre, axle: int = 0) -> WheelSetup:
 
 
 def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None,
-              compliant: bool = False) -> mjcf.RootElement:
+              compliant: bool = False, anti_roll_bar: tuple[float, float] | None = None
+              ) -> mjcf.RootElement:
     """The rig scene: fixed body, the axle's two corners, a pad under each wheel
-    (``compliant``: the corners' links as the car has them, vehicle.linkage.build)."""
+    (``compliant``: the corners' links as the car has them, vehicle.linkage.build;
+    ``anti_roll_bar``: (bar rate [N/m], travel-joint rate) -- the car's bar, a fixed tendon
+    over the two travel joints with coefficients +-1/rate, vehicle.linkage.car)."""
     root = mjcf.RootElement(model="kc_rig")
     root.compiler.angle = "radian"
     root.option.timestep = 0.001
@@ -160,6 +164,12 @@ def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None,
                           body2=carrier, anchor=[0, 0, 0], solref=list(LINKAGE_SOLREF))
         root.equality.add("joint", name=f"travel_{name}", joint1=pj, polycoef=[0, 0, 0, 0, 0],
                           solref=list(LINKAGE_SOLREF))
+    if anti_roll_bar is not None:
+        k_bar, rate = anti_roll_bar
+        bar = root.tendon.add("fixed", name="anti_roll_bar", stiffness=k_bar)
+        for (name, _), coef in zip(AXLE_CORNERS[hp.axle], (1.0, -1.0)):
+            bar.add("joint", joint=root.find("joint", f"{name}/{TRAVEL_JOINT[hp.type]}"),
+                    coef=coef / rate)
     if compliant:      # run under mj_step: near-hard closures, as on the car
         for eq in root.find_all("equality"):
             eq.solimp = list(LINKAGE_SOLIMP)
@@ -170,14 +180,15 @@ class KCRig:
     """A compiled rig with named access to the corners; positions solved exactly."""
 
     def __init__(self, hp: Hardpoints, params, tyre, spring: SpringSetup | None = None,
-                 compliant: bool = False):
+                 compliant: bool = False, anti_roll_bar: tuple[float, float] | None = None):
         """``compliant``: the links that ``hp.compliance`` names are springs, as on the car
         (for runs under ``mj_step``; the exact closures and statics of this class assume
-        rigid links, the default)."""
+        rigid links, the default). ``anti_roll_bar``: see :func:`build_rig` (default none:
+        the K&C figures of the bare axle)."""
         self.hp, self.params, self.tyre = hp, params, tyre
         self.spring = spring or SpringSetup()
         self.compliant = compliant
-        self.mjcf_model = build_rig(hp, params, tyre, self.spring, compliant)
+        self.mjcf_model = build_rig(hp, params, tyre, self.spring, compliant, anti_roll_bar)
         self.physics = mjcf.Physics.from_mjcf_model(self.mjcf_model)
         self.m, self.d = self.physics.model.ptr, self.physics.data.ptr
         self.axle_index = axle_index(hp)
@@ -195,7 +206,7 @@ class KCRig:
         self.ids = []
         for name, side in AXLE_CORNERS[hp.axle]:
             pad_j = nid(O.mjOBJ_JOINT, f"pad_{name}")
-            arm_j = nid(O.mjOBJ_JOINT, f"{name}/lower_arm")
+            arm_j = nid(O.mjOBJ_JOINT, f"{name}/{TRAVEL_JOINT[hp.type]}")
             self.ids.append(_Ids(
                 name, side, nid(O.mjOBJ_BODY, f"{name}/{UPRIGHT}"),
                 nid(O.mjOBJ_SITE, f"{name}/{SITE_CONTACT}"),
@@ -206,9 +217,9 @@ class KCRig:
                 nid(O.mjOBJ_EQUALITY, f"{name}/{TIE_ROD}", required=not compliant),
                 m.jnt_qposadr[pad_j], m.jnt_qposadr[arm_j]))
         # the links that the car may model as springs: (equality id, [compliance] key)
-        legs = (UPPER_LINK_FRONT, UPPER_LINK_REAR) if hp.type == "double_wishbone" else ()
+        leg_key = "upper_link" if hp.type == "double_wishbone" else "lower_link"
         self.links = [] if compliant else [
-            [(nid(O.mjOBJ_EQUALITY, f"{name}/{leg}"), "upper_link") for leg in legs]
+            [(nid(O.mjOBJ_EQUALITY, f"{name}/{leg}"), leg_key) for leg in LEGS[hp.type]]
             + [(nid(O.mjOBJ_EQUALITY, f"{name}/{TIE_ROD}"), "tie_rod")]
             for name, _ in AXLE_CORNERS[hp.axle]]
         self.reset()
@@ -279,7 +290,7 @@ class KCRig:
                 scrub=c.side * (contact[1] - ground[1]), trail=ground[0] - contact[0],
                 contact=contact, half_track=abs(contact[1]), wheel_centre=wc,
                 spring_length=float(self.d.ten_length[c.spring]),
-                arm_angle=float(self.d.qpos[c.arm_qpos])))
+                travel_joint=float(self.d.qpos[c.arm_qpos])))
         return out
 
     def loads(self, applied: list[np.ndarray | None] | None = None) -> dict:
@@ -301,18 +312,27 @@ class KCRig:
         tie = [float(f[ids == c.eq_tie_rod][0]) for c in self.ids]
         return {"wheel_load": pad, "tie_rod_force": tie}
 
+    def link_forces(self) -> dict:
+        """The rigid links' and closures' forces [N] by equality id at the current position,
+        no applied load (a ``reference`` for :meth:`link_compliance`)."""
+        return self._link_forces(None)[0]
+
     def link_compliance(self, applied: list[np.ndarray | None],
-                        torques: list[np.ndarray | None] | None = None) -> list[dict]:
+                        torques: list[np.ndarray | None] | None = None,
+                        reference: dict | None = None) -> list[dict]:
         """First-order compliance of the links that ``hp.compliance`` makes springs, under
         forces (3-vectors, body frame) applied at the contact points: the change of each
         rigid link's force, over its stiffness, is its extension (a spring in series with
         a rigid link); the links are given those lengths (their equality data) and the
         loops closed. Returns per corner the changes of toe and camber [rad] and of the
         contact point and wheel centre [m] (body frame). ``torques`` (3-vectors, body
-        frame, N m) act on the uprights as well, e.g. a tyre's aligning moment. Rigid links
-        (no stiffness given) do not yield; all-rigid gives zeros."""
+        frame, N m) act on the uprights as well, e.g. a tyre's aligning moment.
+        ``reference``: the link forces to count the change from (:meth:`link_forces`, e.g.
+        at design position, so that the spring and pad load changes of the current travel
+        count as well); default the current position without the applied loads. Rigid
+        links (no stiffness given) do not yield; all-rigid gives zeros."""
         comp = self.hp.compliance
-        base, _, _ = self._link_forces(None)
+        base = self._link_forces(None)[0] if reference is None else reference
         loaded, _, _ = self._link_forces(applied, torques)
         meas0 = self.measure()
         q0 = self.d.qpos.copy()
@@ -596,7 +616,7 @@ def design_point(rig: KCRig, h: float = FD_STEP) -> dict:
         "wheel_rate_preload_term": spring_force * dmr, "wheel_rate_target": rig.axle.spring_rate,
         "wheel_load": base, "sprung_corner_load": der_axle.sprung_corner_load,
         "roll_stiffness": k_roll, "roll_stiffness_closed_form": rate * rig.track ** 2 / 2,
-        "lower_arm_rate": d("arm_angle"), "steer_per_tie_rod": steer_per_tie_rod[0],
+        "travel_joint_rate": d("travel_joint"), "steer_per_tie_rod": steer_per_tie_rod[0],
         "tie_rod_force_per_fy": (fy["tie_rod_force"][0] - rig.loads()["tie_rod_force"][0])
         / TEST_FORCE,
         "compliance": dict(rig.hp.compliance),
