@@ -284,3 +284,21 @@ def test_steady_turn_towards_the_limit_both_axles(tmp_path):
             assert abs(row["ay_error"]) < 0.01, row
     md = compare.report_markdown(res)
     assert "Steady turn towards the limit" in md and "first above 5 %" in md
+
+
+def test_info_reports_the_linkage_axles(capsys):
+    """``vehicle info`` lists each linkage axle's K&C design figures (text and JSON); an
+    equivalent car has none."""
+    import json
+
+    from vehicle import cli
+
+    assert cli.main(["info", "sedan", "--json", "--set", 'suspension.rear.type="double_wishbone"']) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert list(data["linkage"]) == ["rear"]
+    assert data["linkage"]["rear"]["roll_centre_height"] == pytest.approx(0.1099, abs=1e-3)
+    assert cli.main(["info", "sedan", "--set", 'suspension.front.type="mcpherson"']) == 0
+    text = capsys.readouterr().out
+    assert "front linkage sedan_mcpherson_front (mcpherson): roll centre 69.7 mm" in text
+    assert cli.main(["info", "sedan", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["linkage"] == {}

@@ -37,13 +37,35 @@ def _cmd_info(args) -> int:
 
     p = load_preset(args.preset, args.set)
     d = derive(p)
+    linkage = _linkage_info(p)
     if args.json:
-        print(json.dumps({"preset": p.name, **asdict(d)}, indent=2,
+        print(json.dumps({"preset": p.name, **asdict(d), "linkage": linkage}, indent=2,
                          default=lambda v: None if isinstance(v, float) and not math.isfinite(v)
                          else v))
     else:
         print("\n".join(summary_lines(p, d)))
+        mm, dg = 1000.0, 180 / math.pi
+        for axle, k in linkage.items():
+            print(f"  {axle} linkage {k['hardpoints']} ({k['suspension']}): roll centre "
+                  f"{k['roll_centre_height'] * mm:.1f} mm, camber gain "
+                  f"{k['camber_gain'] * dg / mm:+.4f} deg/mm, bump steer "
+                  f"{k['bump_steer'] * dg / mm:+.5f} deg/mm, compliance understeer "
+                  f"{k['compliance_understeer'] * 9.80665 * dg:+.3f} deg/g (vehicle kc)")
     return 0
+
+
+def _linkage_info(p) -> dict:
+    """The K&C design figures of each linkage axle of ``p`` (vehicle.linkage.kc), by axle."""
+    from vehicle import names
+
+    out = {}
+    for i, axle in enumerate(("front", "rear")):
+        if p.axles[i].type in names.LINKAGE_TYPES:
+            from vehicle.linkage.car import axle_setup
+            from vehicle.tyres import make_tyre
+
+            out[axle] = axle_setup(p, make_tyre(p), i).design
+    return out
 
 
 def _cmd_scenarios(args) -> int:
