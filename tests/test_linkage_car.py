@@ -293,7 +293,8 @@ def test_info_reports_the_linkage_axles(capsys):
 
     from vehicle import cli
 
-    assert cli.main(["info", "sedan", "--json", "--set", 'suspension.rear.type="double_wishbone"']) == 0
+    rear = 'suspension.rear.type="double_wishbone"'
+    assert cli.main(["info", "sedan", "--json", "--set", rear]) == 0
     data = json.loads(capsys.readouterr().out)
     assert list(data["linkage"]) == ["rear"]
     assert data["linkage"]["rear"]["roll_centre_height"] == pytest.approx(0.1099, abs=1e-3)

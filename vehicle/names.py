@@ -24,9 +24,10 @@ STEER_EQUALITY = "steer_{corner}"    # front corners only
 DRIVE_ACTUATOR = "drive_{corner}"
 RELAX_ACTUATOR = "relax_{corner}_{axis}"  # axis: x (slip ratio), y (slip angle)
 # linkage corners (vehicle.linkage.car): the travel joint (lower-arm hinge or strut
-# slide) is named SUSPENSION_JOINT (its position / travel_rate is the travel channel; the bar tendon acts on it); a front
-# linkage corner steers through its tie-rod equality ``car/fl/tie_rod`` (eq_data[0] = the
-# tie rod's length change), which takes the place of STEER_EQUALITY.
+# slide) is named SUSPENSION_JOINT (its position / travel_rate is the travel channel; the
+# bar tendon acts on it); a front linkage corner steers through its tie rod ``car/fl/
+# tie_rod``: the equality's eq_data[0] (a rigid tie rod) or the spring length of the tendon
+# of that name (a compliant one), in place of STEER_EQUALITY.
 TIE_ROD_EQUALITY = "tie_rod"
 LINKAGE_TYPES = ("double_wishbone", "mcpherson")
 ROAD_PATCH = "road_patch_{index}"

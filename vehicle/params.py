@@ -34,7 +34,8 @@ REQUIRED = object()
 _AXLE_SCHEMA = {
     "type": (str, "equivalent", ("equivalent", "double_wishbone", "mcpherson"),
              "suspension model of this axle: equivalent (vertical slide) or a linkage "
-             "(vehicle.linkage; shipped hardpoints: double_wishbone front and rear, mcpherson front)"),
+             "(vehicle.linkage; shipped hardpoints: double_wishbone front and rear, "
+             "mcpherson front)"),
     "hardpoints": (str, "", "any", "linkage types: hardpoint file, a shipped name "
                    "(sedan_dw_front) or a path (relative to the vehicle file); "
                    "empty = the shipped file of the type"),

@@ -11,8 +11,9 @@ vehicle.linkage.kc), and :func:`build_car_corner` puts on the chassis:
 
 * masses: the wheel is the equivalent car's (60 % of ``unsprung_mass``, same spin
   inertia); the arms and strut keep the hardpoint file's masses (an arm made of two links
-  puts its mass on the upright, vehicle.linkage.build) and the upright takes the rest, so that the moving corner weighs ``unsprung_mass`` and the linkage car has the
-  equivalent car's total mass (the comparison isolates kinematics, not mass);
+  puts its mass on the upright, vehicle.linkage.build) and the upright takes the rest, so
+  that the moving corner weighs ``unsprung_mass`` and the linkage car has the equivalent
+  car's total mass (the comparison isolates kinematics, not mass);
 * spring: coil rate, free length and damper from the wheel rate ``spring_rate`` and wheel
   damping ``damping`` through the motion ratio (kc.spring_setup's formulas), with a preload
   that makes the pad load at design position equal to the equivalent car's *static corner
@@ -25,15 +26,16 @@ vehicle.linkage.kc), and :func:`build_car_corner` puts on the chassis:
   travel joints with coefficients +-1/travel_rate (its length is then the travel
   difference in metres, the equivalent bar's variable) and the bump/rebound stops are the
   joint's range, ``[-rebound, bump] * travel_rate``;
-* links: those the hardpoint file's ``[compliance]`` names (tie rod, upper-arm legs) are
+* links: those the hardpoint file's ``[compliance]`` names (tie rod, arm legs) are
   spring-dampers about their design length (vehicle.linkage.build, ``compliant=True``),
   the rest rigid equalities; the K&C rig's kinematics are the rigid closure and its
   compliance figures the first-order yield of those springs (vehicle.linkage.kc);
 * steering (front axle): the kernel writes each front wheel's (Ackermann) road-wheel angle
   delta through the corner's map ``dl = c1 delta + c2 delta^2 + ... + c5 delta^5`` into
   the tie rod's length: ``eq_data[0]`` of its ``tie_rod`` equality (a rigid tie rod) or
-  its spring length, design length + dl (a compliant one; vehicle.linkage.build). The coefficients are the least-squares quintic through the rig's exact closure of
-  road-wheel angle against tie-rod length, sampled over +-``steering.max_road_wheel_angle``
+  its spring length, design length + dl (a compliant one; vehicle.linkage.build). The
+  coefficients are the least-squares quintic through the rig's exact closure of road-wheel
+  angle against tie-rod length, sampled over +-``steering.max_road_wheel_angle``
   (:data:`STEER_FIT_POINTS` points); the residual is reported as ``steer_map_error``
   (< 1e-4 rad on the shipped files). A rear linkage keeps ``eq_data[0] = 0``: design toe.
 """

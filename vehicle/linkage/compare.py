@@ -230,7 +230,9 @@ def roll_centre_migration(params, tyre, axle: int = 0, max_deg: float = 4.0,
             "lateral": c["roll_centre_lateral"].tolist(),
             "camber_left": c["camber_left"].tolist(), "camber_right": c["camber_right"].tolist(),
             "design_height": float(s.design["roll_centre_height"]), "hardpoints": s.hp.name,
-            "travel_rate": s.travel_rate, "travel_unit": "rad/m" if s.hp.type == "double_wishbone" else "m/m", "steer_per_tie_rod": s.steer_per_tie_rod,
+            "travel_rate": s.travel_rate,
+            "travel_unit": "rad/m" if s.hp.type == "double_wishbone" else "m/m",
+            "steer_per_tie_rod": s.steer_per_tie_rod,
             "steer_map_error": s.steer_map_error,
             "coil_rate": s.spring.coil_rate, "upright_mass": s.hp.masses["upright"],
             "compliance": s.hp.compliance,
@@ -317,7 +319,8 @@ def report_markdown(result: dict) -> str:
                           if k != "damping_time") or "rigid links"
         lines.append(f"* {axle} linkage {rc['hardpoints']} at design: kinematic roll centre "
                      f"{rc['design_height'] * mm:.1f} mm, coil {rc['coil_rate'] / 1000:.1f} "
-                     f"N/mm, travel-joint rate {rc['travel_rate']:.3f} {rc['travel_unit']}{steer}; link "
+                     f"N/mm, travel-joint rate {rc['travel_rate']:.3f} "
+                     f"{rc['travel_unit']}{steer}; link "
                      "compliance "
                      f"({links}): toe {rc['compliance_toe_per_fy_tyre'] * 1000 * dg:+.4f} deg "
                      "per kN of cornering force with the tyre's aligning moment (pneumatic "

@@ -24,8 +24,9 @@ strut rod):
 
 * both: ``lower_arm_front``, ``lower_arm_rear`` (B, the lower arm's pivot axis),
   ``lower_ball`` (A/U, lower ball joint), ``tie_rod_inner`` (B, the tie rod's inner ball
-  joint; on a rear axle the toe link's), ``tie_rod_outer`` (U, steering or toe arm), ``spring_lower``, ``spring_upper`` (the coil-over's
-  seats), ``arb_link`` (A, where an anti-roll-bar drop link would attach);
+  joint; on a rear axle the toe link's), ``tie_rod_outer`` (U, steering or toe arm),
+  ``spring_lower``, ``spring_upper`` (the coil-over's seats), ``arb_link`` (A, where an
+  anti-roll-bar drop link would attach);
 * double wishbone: ``upper_arm_front``, ``upper_arm_rear`` (B), ``upper_ball`` (A/U);
   ``spring_lower`` on the lower arm, ``spring_upper`` on the body;
 * MacPherson: ``strut_top`` (B, centre of the top mount, the upper end of the steering

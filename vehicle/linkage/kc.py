@@ -44,8 +44,9 @@ Quantities, per corner, in the body frame (signs: vehicle.conventions; travel s 
   pad force) gives the same point by virtual work and is reported as a check;
 * ``travel_joint_rate``: motion of the corner's travel joint per wheel travel (the lower-arm
   hinge's rad/m of a double wishbone, the strut slide's m/m of a MacPherson; vehicle.
-  linkage.build, TRAVEL_JOINT): the car's travel channel, bar and stops act through it; ``steer_per_tie_rod``: road-wheel angle per metre of
-  tie-rod lengthening (the steering input of the car, vehicle.linkage.car).
+  linkage.build, TRAVEL_JOINT): the car's travel channel, bar and stops act through it;
+  ``steer_per_tie_rod``: road-wheel angle per metre of tie-rod lengthening (the steering
+  input of the car, vehicle.linkage.car).
 
 Bump: both pads move together from -rebound_clearance to +bump_clearance. Roll: the body's
 roll angle phi (positive right side down) is imposed by the pads: s_left = -(t/2) tan(phi),
@@ -55,9 +56,9 @@ braking force Fx applied to the upright at the contact point (the brake locks wh
 upright): the change of pad force gives the roll centre (force method) and the braking
 anti-pitch (anti-dive on a front axle, anti-lift on a rear one, ``anti_braking_pct``, with
 the axle's brake share); the tie-rod force the steering (toe-link) load. Link
-compliance (the tie rod and the upper arm's legs as springs in series with the rigid
-links, stiffness from the hardpoint file's ``[compliance]``; the car models them so): each link's force change under a test
-force over its stiffness is its extension, and the closure at those lengths gives the
+compliance (the tie rod and the arm legs as springs in series with the rigid links,
+stiffness from the hardpoint file's ``[compliance]``; the car models them so): each link's
+force change under a test force over its stiffness is its extension, and the closure at those lengths gives the
 compliance steer, camber and patch displacement per newton (first order, exact for the
 linear springs at small loads). The arm pivots and ball joints stay rigid.
 """
