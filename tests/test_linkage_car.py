@@ -303,3 +303,27 @@ def test_info_reports_the_linkage_axles(capsys):
     assert "front linkage sedan_mcpherson_front (mcpherson): roll centre 69.7 mm" in text
     assert cli.main(["info", "sedan", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["linkage"] == {}
+
+
+def test_linkage_cars_in_a_fleet_run_as_alone():
+    """A fleet of a full-linkage car, the same without front bar, and an equivalent car in
+    one MuJoCo model: the linkage car's run equals its single-car run bit for bit (the cars
+    share nothing), and the bar-less one yaws more (less front roll stiffness share)."""
+    from vehicle.drivers import Step, cruise
+
+    ov = LAYOUTS["dw_both"]
+    cars = [make_car("sedan", ov, name="a"),
+            make_car("sedan", {**ov, "suspension.front.anti_roll_bar_rate": 0.0}, name="b"),
+            make_car("sedan", name="c")]
+    def drv():                  # one driver per car: a driver keeps controller state
+        return cruise(80 / 3.6, Step(0.04, t0=0.5, rate=0.4))
+
+    fleet = Simulation(cars)
+    fleet.reset(speeds=80 / 3.6)
+    runs = fleet.run(3.0, [drv() for _ in cars])
+    alone = Simulation(make_car("sedan", ov))
+    alone.reset(speeds=80 / 3.6)
+    ref = alone.run(3.0, drv())
+    for ch in ("yaw_rate", "ay", "roll", "travel_fl", "steer_fr"):
+        assert np.array_equal(runs[0][ch], ref[ch]), ch
+    assert runs[1]["yaw_rate"][-1] > 1.1 * runs[0]["yaw_rate"][-1]
