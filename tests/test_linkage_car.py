@@ -327,3 +327,6 @@ def test_linkage_cars_in_a_fleet_run_as_alone():
     for ch in ("yaw_rate", "ay", "roll", "travel_fl", "steer_fr"):
         assert np.array_equal(runs[0][ch], ref[ch]), ch
     assert runs[1]["yaw_rate"][-1] > 1.1 * runs[0]["yaw_rate"][-1]
+    shared = drv()
+    with pytest.raises(ValueError, match="same Driver object"):
+        fleet.run(1.0, [shared] * 3)

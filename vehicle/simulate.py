@@ -233,6 +233,9 @@ class Simulation:
         drivers = [drivers] if isinstance(drivers, Driver) else list(drivers)
         if len(drivers) != self.n_cars:
             raise ValueError(f"{len(drivers)} drivers for {self.n_cars} cars")
+        if len({id(drv) for drv in drivers}) != len(drivers):
+            raise ValueError("the same Driver object is given for two cars: a driver keeps "
+                             "controller state (integrators, rate limits); pass one per car")
         dt = m.opt.timestep
         k_steps = max(1, int(round(output_dt / dt)))
         out_dt = k_steps * dt
