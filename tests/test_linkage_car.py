@@ -86,11 +86,11 @@ def test_compliance_steer_in_a_turn_matches_the_rig(sims, kind):
     (upright heading less its own heading at rest and less the rigid linkage's heading at
     the car's wheel travels and tie-rod lengths, both from the K&C rig's exact closure)
     against the rig's first-order link compliance at that pose, counted from the link
-    forces at design (rest), under the wheel's own steady tyre force Fy and aligning
-    moment Mz (vehicle.linkage.kc.KCRig.link_compliance). Measured: double wishbones 1-11 %
-    apart, MacPherson 12-25 % (the car yields more; adding the tyres' Fx or leaving the
-    bar off does not close it -- an open question, hence 30 % there, 15 % for the double
-    wishbone)."""
+    forces at design (rest), with the car's anti-roll bar on the rig, under the wheel's own
+    steady tyre force Fy and aligning moment Mz and the upright's and wheel's centripetal
+    inertia (vehicle.linkage.kc.KCRig.link_compliance). Measured 1-13 % apart; 15 %: the
+    rig leaves out the lower arm's own inertia, the tyres' Fx and the load transfer's
+    effect on the tyre's point of action."""
     from vehicle.drivers import Step, cruise
     from vehicle.linkage import kc
     from vehicle.linkage.car import axle_setup
@@ -114,15 +114,21 @@ def test_compliance_steer_in_a_turn_matches_the_rig(sims, kind):
               if axle == 0 else 0.0 for k, c in enumerate(corners)]
         rig.set_travel(*(r[f"travel_{c}"][-1] for c in corners), tie_rod=dl)
         rigid = rig.measure()
-        forces = [np.array([0.0, r[f"fy_{c}"][-1], 0.0]) for c in corners]
-        torques = [np.array([0.0, 0.0, r[f"mz_{c}"][-1]]) for c in corners]
+        # the tyre's Fy at the patch and Mz; the upright's and wheel's own centripetal
+        # inertia -m a_y at the wheel centre (at the patch plus its moment about x)
+        ay = r["ay"][-1]
+        forces, torques = [], []
+        for k, c in enumerate(corners):
+            mass = sum(float(sim.model.body(f"car/{c}/{b}").mass[0]) for b in ("upright", "wheel"))
+            lever = rigid[k]["wheel_centre"][2] - rigid[k]["contact"][2]
+            forces.append(np.array([0.0, r[f"fy_{c}"][-1] - mass * ay, 0.0]))
+            torques.append(np.array([lever * mass * ay, 0.0, r[f"mz_{c}"][-1]]))
         pred = rig.link_compliance(forces, torques, reference=at_rest)
         for k, c in enumerate(corners):
             measured = _upright_steer(sim, c) - rest[c] - rigid[k]["steer"]
             expected = -rig.ids[k].side * pred[k]["toe"]        # steer = -side * toe
             assert abs(expected) > 1e-4, c                       # a real yield (> 0.006 deg)
-            tol = 0.15 if car.params.axles[axle].type == "double_wishbone" else 0.30
-            assert measured == pytest.approx(expected, rel=tol), c
+            assert measured == pytest.approx(expected, rel=0.15), c
 
 
 @pytest.mark.parametrize("kind", ("dw_both",))
