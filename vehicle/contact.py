@@ -45,7 +45,10 @@ What happens per wheel and step (``_wheel_kinematics`` and ``_apply``):
    the wheel body at P through ``xfrc_applied`` (which this pipeline owns for wheel bodies).
 
 Per car, from the command buffer (linear in time between two samples set by the driver):
-road-wheel steer (Ackermann split onto the two front steer equalities), drive torque (split
+road-wheel steer (Ackermann split onto the two front wheels, each through its steer target:
+an equivalent corner's steer-hinge equality datum, a linkage corner's tie-rod length --
+equality datum or spring length -- through the corner's polynomial map, WheelBinding),
+drive torque (split
 by the drive layout, limited by max torque and power) on the wheel motors, brake torque as
 the spin joints' dry friction (MuJoCo ``dof_frictionloss``, solved by the constraint solver,
 so a braked wheel can hold still).
