@@ -336,3 +336,23 @@ def test_linkage_cars_in_a_fleet_run_as_alone():
     shared = drv()
     with pytest.raises(ValueError, match="same Driver object"):
         fleet.run(1.0, [shared] * 3)
+
+
+@pytest.mark.parametrize("kind", ("dw_both", "mcpherson"))
+def test_two_millisecond_step_matches_one(kind):
+    """The compliant links are stiff springs (explicit in MuJoCo's integrator, their damping
+    implicit): the seed lane change at a 2 ms step stays within 0.5 % NRMSE of 1 ms in ay,
+    yaw rate and roll (measured 0.06-0.17 %), with no MuJoCo warning."""
+    from vehicle.correlation import compare
+    from vehicle.scenario import find_scenario, load_scenario
+
+    sc = load_scenario(find_scenario("lane_change_seed_80kmh"))
+    res = {}
+    for dt in (0.001, 0.002):
+        sim = Simulation(make_car("sedan", _ov(kind)), sc.road, dt)
+        sim.reset(speeds=sc.initial_speed, x0=sc.initial_x)
+        res[dt] = sim.run(sc.duration, sc.driver(sim.cars[0].params), sc.output_interval)
+        assert res[dt].meta["mujoco_warnings"] == {}
+    m = compare(res[0.001].channels, res[0.002].channels, ("ay", "yaw_rate", "roll"))
+    for ch, v in m.items():
+        assert v.nrmse < 0.005, ch
