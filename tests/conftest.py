@@ -1,4 +1,5 @@
-"""Shared test helpers (kept small): a factory of sedan simulations.
+"""Shared test helpers (kept small): a factory of sedan simulations; the K&C rigs of the
+shipped hardpoint files.
 
 Building a Simulation compiles the MJCF (about 1 s), so test modules build one per module
 scope with ``make_sim`` and reuse it through ``Simulation.reset``.
@@ -6,6 +7,8 @@ scope with ``make_sim`` and reuse it through ``Simulation.reset``.
 from __future__ import annotations
 
 import pytest
+
+from vehicle.linkage.hardpoints import SHIPPED
 
 
 @pytest.fixture(scope="session")
@@ -25,3 +28,35 @@ def write_text(tmp_path, text: str, name: str = "s.toml"):
     p = tmp_path / name
     p.write_text(text)
     return p
+
+
+# ---- the K&C rigs of the shipped hardpoint files (tests/test_kc_rig.py,
+# tests/test_linkage_kinematics.py): built once, every test leaves them reset ----------------
+LINKAGE_FILES = {name: kind for (_axle, kind), name in SHIPPED.items()}
+
+
+@pytest.fixture(scope="session")
+def sedan_tyre():
+    """(sedan parameters, its tyre)."""
+    from vehicle.params import load_preset
+    from vehicle.tyres import make_tyre
+
+    p = load_preset("sedan")
+    return p, make_tyre(p)
+
+
+@pytest.fixture(scope="session")
+def kc_rigs(sedan_tyre):
+    """The installed (sprung, preloaded) K&C rig of each shipped hardpoint file, by name."""
+    from vehicle.linkage import kc
+
+    p, tyre = sedan_tyre
+    return {k: kc.make_rig(k, p, tyre) for k in LINKAGE_FILES}
+
+
+@pytest.fixture(scope="session")
+def kc_design(kc_rigs):
+    """kc.design_point of each rig of kc_rigs."""
+    from vehicle.linkage import kc
+
+    return {k: kc.design_point(r) for k, r in kc_rigs.items()}

@@ -30,28 +30,10 @@ import pytest
 
 from vehicle.linkage import kc
 
-KINDS = ("sedan_dw_front", "sedan_mcpherson_front", "sedan_dw_rear")
+from conftest import LINKAGE_FILES
+
+KINDS = tuple(LINKAGE_FILES)
 DEG = math.pi / 180
-
-
-@pytest.fixture(scope="module")
-def sedan():
-    from vehicle.params import load_preset
-    from vehicle.tyres import make_tyre
-
-    p = load_preset("sedan")
-    return p, make_tyre(p)
-
-
-@pytest.fixture(scope="module")
-def installed(sedan):
-    p, tyre = sedan
-    return {k: kc.make_rig(k, p, tyre) for k in KINDS}
-
-
-@pytest.fixture(scope="module")
-def design(installed):
-    return {k: kc.design_point(r) for k, r in installed.items()}
 
 
 def _rate_and_mr(rig, h=1e-3):
@@ -71,8 +53,8 @@ def _rate_and_mr(rig, h=1e-3):
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_wheel_rate_is_spring_rate_times_mr_squared_without_preload(sedan, kind):
-    p, tyre = sedan
+def test_wheel_rate_is_spring_rate_times_mr_squared_without_preload(sedan_tyre, kind):
+    p, tyre = sedan_tyre
     rig = kc.make_rig(kind, p, tyre, preload=False)
     rate, mr, _, k, force = _rate_and_mr(rig)
     assert force == pytest.approx(0.0, abs=1e-6)
@@ -80,46 +62,46 @@ def test_wheel_rate_is_spring_rate_times_mr_squared_without_preload(sedan, kind)
     assert rate == pytest.approx(k * mr ** 2, rel=0.02)
 
 
-def test_wheel_rate_double_wishbone_installed(installed):
+def test_wheel_rate_double_wishbone_installed(kc_rigs):
     """The installed (preloaded) double wishbone: its MR is nearly stationary at design,
     so k MR^2 alone holds within the issue's 2 %."""
-    rate, mr, dmr, k, force = _rate_and_mr(installed["sedan_dw_front"])
+    rate, mr, dmr, k, force = _rate_and_mr(kc_rigs["sedan_dw_front"])
     assert force > 1000.0                              # a real preload
     assert rate == pytest.approx(k * mr ** 2, rel=0.02)
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_wheel_rate_with_preload_term(installed, sedan, kind):
-    p, _ = sedan
-    rate, mr, dmr, k, force = _rate_and_mr(installed[kind])
+def test_wheel_rate_with_preload_term(kc_rigs, sedan_tyre, kind):
+    p, _ = sedan_tyre
+    rate, mr, dmr, k, force = _rate_and_mr(kc_rigs[kind])
     assert rate == pytest.approx(k * mr ** 2 + force * dmr, rel=0.01)
     # the installation gives the sedan's wheel rate of that axle
-    assert rate == pytest.approx(installed[kind].axle.spring_rate, rel=0.02)
+    assert rate == pytest.approx(kc_rigs[kind].axle.spring_rate, rel=0.02)
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_design_load_is_sprung_corner_load(installed, design, sedan, kind):
+def test_design_load_is_sprung_corner_load(kc_rigs, kc_design, sedan_tyre, kind):
     from vehicle.derived import derive
 
-    p, tyre = sedan
+    p, tyre = sedan_tyre
     d = derive(p, tyre)
-    w = (d.front, d.rear)[installed[kind].axle_index].sprung_corner_load
-    assert design[kind]["wheel_load"] == pytest.approx(w, rel=0.005)
-    rig = installed[kind]
+    w = (d.front, d.rear)[kc_rigs[kind].axle_index].sprung_corner_load
+    assert kc_design[kind]["wheel_load"] == pytest.approx(w, rel=0.005)
+    rig = kc_rigs[kind]
     loads = rig.loads()["wheel_load"]
     assert loads[1] == pytest.approx(loads[0], rel=1e-9)      # mirrored right corner
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_roll_stiffness_closed_form(design, kind):
-    dp = design[kind]
+def test_roll_stiffness_closed_form(kc_design, kind):
+    dp = kc_design[kind]
     assert dp["roll_stiffness"] == pytest.approx(dp["wheel_rate"] * dp["track"] ** 2 / 2,
                                                  rel=0.02)
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_force_methods_match_kinematics(design, kind):
-    dp = design[kind]
+def test_force_methods_match_kinematics(kc_design, kind):
+    dp = kc_design[kind]
     assert dp["roll_centre_height_force"] == pytest.approx(dp["roll_centre_height"], abs=1e-3)
     assert dp["anti_braking_pct_force"] == pytest.approx(dp["anti_braking_pct_kinematic"],
                                                          abs=0.5)
@@ -128,13 +110,13 @@ def test_force_methods_match_kinematics(design, kind):
     assert lo < dp["anti_braking_pct_kinematic"] < hi
 
 
-def test_bump_curves(installed, design):
-    rig = installed["sedan_dw_front"]
+def test_bump_curves(kc_rigs, kc_design):
+    rig = kc_rigs["sedan_dw_front"]
     c = kc.bump_curves(rig, step=0.01)
     i0 = int(np.argmin(np.abs(c["travel"])))
     assert c["travel"][0] == pytest.approx(-rig.params.front.rebound_clearance)
     assert c["travel"][-1] == pytest.approx(rig.params.front.bump_clearance)
-    dp = design["sedan_dw_front"]
+    dp = kc_design["sedan_dw_front"]
     assert c["roll_centre_height"][i0] == pytest.approx(dp["roll_centre_height"], abs=1e-6)
     assert c["wheel_rate"][i0] == pytest.approx(dp["wheel_rate"], rel=0.01)
     assert c["track_change"][i0] == pytest.approx(0.0, abs=1e-9)
@@ -143,8 +125,8 @@ def test_bump_curves(installed, design):
     assert c["roll_centre_height"][-1] < c["roll_centre_height"][i0] < c["roll_centre_height"][0]
 
 
-def test_roll_curves_symmetric(installed):
-    rig = installed["sedan_dw_rear"]
+def test_roll_curves_symmetric(kc_rigs):
+    rig = kc_rigs["sedan_dw_rear"]
     c = kc.roll_curves(rig, max_angle=2 * DEG, points=9)
     mid = len(c["roll"]) // 2
     assert c["roll"][mid] == pytest.approx(0.0, abs=1e-12)
@@ -174,11 +156,11 @@ def test_cli_writes_csv_and_png(tmp_path):
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_link_compliance_matches_the_compliant_rig_under_mj_step(installed, sedan, kind):
+def test_link_compliance_matches_the_compliant_rig_under_mj_step(kc_rigs, sedan_tyre, kind):
     import mujoco
 
-    p, tyre = sedan
-    rigid = installed[kind]
+    p, tyre = sedan_tyre
+    rigid = kc_rigs[kind]
     assert rigid.hp.compliance["tie_rod"] > 0
     force = 3000.0                              # N towards the centreline, both wheels
     loads = [np.array([0, -c.side * force, 0]) for c in rigid.ids]
@@ -208,10 +190,10 @@ def test_link_compliance_matches_the_compliant_rig_under_mj_step(installed, seda
             assert measured == pytest.approx(pred[k][key], rel=0.02), (k, key)
 
 
-def test_rigid_links_give_zero_compliance(sedan):
+def test_rigid_links_give_zero_compliance(sedan_tyre):
     import dataclasses
 
-    p, tyre = sedan
+    p, tyre = sedan_tyre
     hp = dataclasses.replace(kc.load_hardpoints("sedan_dw_front"), compliance={})
     rig = kc.KCRig(hp, p, tyre, kc.spring_setup(hp, p, tyre))
     out = rig.link_compliance([np.array([0, -1000.0, 0]), np.array([0, 1000.0, 0])])
@@ -237,14 +219,14 @@ def test_impossible_geometry_is_a_clear_error(tmp_path):
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_compliance_coefficients_superpose(design, kind):
+def test_compliance_coefficients_superpose(kc_design, kind):
     """The planar model's steer coefficients and the cornering-force figures are one linear
     map seen two ways: steer per N of Fy equals toe per N towards the centreline (the
     mirror relation, vehicle.analytic.planar), and the tyre-like load (Fy with Mz = -t_p Fy)
     is their superposition (5e-4: the closures at the yielded lengths are exact, so the map
     is linear to first order only; the second-order terms are 1e-5 to 2e-4 at the 1 kN
     test)."""
-    dp = design[kind]
+    dp = kc_design[kind]
     assert dp["compliance_steer_per_fy"] == pytest.approx(dp["compliance_toe_per_fy"],
                                                           rel=5e-4)
     combined = dp["compliance_toe_per_fy"] - dp["compliance_steer_per_mz"] * dp["pneumatic_trail"]

@@ -25,10 +25,9 @@ import pytest
 from vehicle import paths
 from vehicle.linkage import build, hardpoints, kc
 
-# the shipped hardpoint files and their suspension types (tests run over all of them)
-FILES = {"sedan_dw_front": "double_wishbone", "sedan_mcpherson_front": "mcpherson",
-         "sedan_dw_rear": "double_wishbone"}
-DW_FRONT, MCP_FRONT, DW_REAR = FILES
+from conftest import LINKAGE_FILES as FILES   # every shipped hardpoint file: its type
+
+DW_FRONT, MCP_FRONT, DW_REAR = "sedan_dw_front", "sedan_mcpherson_front", "sedan_dw_rear"
 DEG = math.pi / 180
 
 
@@ -61,26 +60,6 @@ def instant_centre_roll_centre(raw: dict) -> tuple[float, float, float]:
     y_ic, z_ic = np.linalg.solve(a, b)
     y_c = wc[1]                                   # contact point under the wheel centre
     return float(y_ic), float(z_ic), float(z_ic * y_c / (y_c - y_ic))
-
-
-@pytest.fixture(scope="module")
-def sedan():
-    from vehicle.params import load_preset
-    from vehicle.tyres import make_tyre
-
-    p = load_preset("sedan")
-    return p, make_tyre(p)
-
-
-@pytest.fixture(scope="module")
-def rigs(sedan):
-    p, tyre = sedan
-    return {k: kc.make_rig(k, p, tyre) for k in FILES}
-
-
-@pytest.fixture(scope="module")
-def design(rigs):
-    return {k: kc.design_point(r) for k, r in rigs.items()}
 
 
 # ---- hardpoint files ---------------------------------------------------------------------
@@ -147,10 +126,10 @@ def test_corner_is_a_one_dof_linkage(kind):
 
 
 @pytest.mark.parametrize("kind", FILES)
-def test_joint_signs_positive_in_bump(rigs, kind):
+def test_joint_signs_positive_in_bump(kc_rigs, kind):
     """The travel joint (lower-arm hinge, rad; strut slide, m) moves positive in bump on
     both sides: the hinge by ~L_arm^-1 rad per m, the slide by about its motion ratio."""
-    rig = rigs[kind]
+    rig = kc_rigs[kind]
     rig.set_travel(0.02, 0.02)
     left, right = (m["travel_joint"] for m in rig.measure())
     rig.reset()
@@ -162,8 +141,8 @@ def test_joint_signs_positive_in_bump(rigs, kind):
 
 
 @pytest.mark.parametrize("kind", FILES)
-def test_left_right_mirror(rigs, kind):
-    rig = rigs[kind]
+def test_left_right_mirror(kc_rigs, kind):
+    rig = kc_rigs[kind]
     rig.set_travel(0.05, -0.03)
     a = rig.measure()
     rig.set_travel(-0.03, 0.05)
@@ -177,7 +156,7 @@ def test_left_right_mirror(rigs, kind):
 
 # ---- geometry at design position: closed forms ------------------------------------------
 @pytest.mark.parametrize("kind", FILES)
-def test_steering_axis_closed_form(design, kind):
+def test_steering_axis_closed_form(kc_design, kind):
     raw = _raw(kind)
     p = _pts(raw)
     lo = p["lower_ball"]
@@ -188,7 +167,7 @@ def test_steering_axis_closed_form(design, kind):
     kpi = math.atan(-k[1] / k[2])
     t = -lo[2] / k[2]                             # down to the ground z = 0
     ground = lo + t * k
-    dp = design[kind]
+    dp = kc_design[kind]
     assert dp["caster"] == pytest.approx(caster, abs=1e-4 * DEG)
     assert dp["kpi"] == pytest.approx(kpi, abs=1e-4 * DEG)
     assert dp["scrub"] == pytest.approx(wc[1] - ground[1], abs=1e-6)
@@ -198,12 +177,12 @@ def test_steering_axis_closed_form(design, kind):
 
 
 @pytest.mark.parametrize("kind", [DW_FRONT, MCP_FRONT])
-def test_design_targets_for_the_sedan(design, sedan, kind):
+def test_design_targets_for_the_sedan(kc_design, sedan_tyre, kind):
     """The issue's plausibility targets for the sedan's front corner."""
     from vehicle.derived import derive
 
-    p, tyre = sedan
-    dp = design[kind]
+    p, tyre = sedan_tyre
+    dp = kc_design[kind]
     assert dp["track"] == pytest.approx(p.front.track, abs=1e-4)
     assert dp["wheel_centre_height"] == pytest.approx(derive(p, tyre).front.wheel_centre_height,
                                                       abs=2e-3)
@@ -216,14 +195,14 @@ def test_design_targets_for_the_sedan(design, sedan, kind):
         assert 0.050 <= dp["roll_centre_height"] <= 0.120
 
 
-def test_design_targets_for_the_sedan_rear(design, sedan):
+def test_design_targets_for_the_sedan_rear(kc_design, sedan_tyre):
     """The rear corner: the sedan's rear track and static wheel-centre height, no caster,
     a trimmed toe link (bump steer < 0.02 deg per 25 mm), camber gain in bump, and a roll
     centre above the front one (the roll axis falls towards the front)."""
     from vehicle.derived import derive
 
-    p, tyre = sedan
-    dp = design[DW_REAR]
+    p, tyre = sedan_tyre
+    dp = kc_design[DW_REAR]
     assert dp["axle"] == "rear"
     assert dp["track"] == pytest.approx(p.rear.track, abs=1e-4)
     assert dp["wheel_centre_height"] == pytest.approx(derive(p, tyre).rear.wheel_centre_height,
@@ -231,37 +210,37 @@ def test_design_targets_for_the_sedan_rear(design, sedan):
     assert dp["caster"] == pytest.approx(0.0, abs=1e-9)
     assert abs(dp["bump_steer"]) < 0.02 * DEG / 25e-3
     assert dp["camber_gain"] < 0
-    assert design[DW_FRONT]["roll_centre_height"] < dp["roll_centre_height"] <= 0.130
+    assert kc_design[DW_FRONT]["roll_centre_height"] < dp["roll_centre_height"] <= 0.130
     assert 0.0 < dp["anti_braking_pct_kinematic"] < 20.0                # anti-lift
 
 
 @pytest.mark.parametrize("kind", FILES)
-def test_roll_centre_instant_centre_construction(design, kind):
+def test_roll_centre_instant_centre_construction(kc_design, kind):
     _, _, h_ic = instant_centre_roll_centre(_raw(kind))
-    assert design[kind]["roll_centre_height"] == pytest.approx(h_ic, abs=5e-3)
-    assert design[kind]["roll_centre_lateral"] == pytest.approx(0.0, abs=1e-6)
+    assert kc_design[kind]["roll_centre_height"] == pytest.approx(h_ic, abs=5e-3)
+    assert kc_design[kind]["roll_centre_lateral"] == pytest.approx(0.0, abs=1e-6)
 
 
-def test_roll_centre_tracks_a_changed_geometry(sedan, design):
+def test_roll_centre_tracks_a_changed_geometry(sedan_tyre, kc_design):
     """Lower the upper arm's inner pivots by 30 mm: both the rig and the construction see
     the roll centre rise by tens of millimetres, and still agree within 5 mm."""
-    p, tyre = sedan
+    p, tyre = sedan_tyre
     raw = copy.deepcopy(_raw(DW_FRONT))
     for k in ("upper_arm_front", "upper_arm_rear"):
         raw["hardpoints"][k][2] -= 0.030
     _, _, h_ic = instant_centre_roll_centre(raw)
     rig = kc.KCRig(hardpoints.from_dict(raw), p, tyre)
     h_rig = rig.roll_centre()[1]
-    assert h_ic - design[DW_FRONT]["roll_centre_height"] > 0.015
+    assert h_ic - kc_design[DW_FRONT]["roll_centre_height"] > 0.015
     assert h_rig == pytest.approx(h_ic, abs=5e-3)
 
 
 @pytest.mark.parametrize("kind", FILES)
-def test_linkage_runs_in_mujoco_dynamics(rigs, kind):
+def test_linkage_runs_in_mujoco_dynamics(kc_rigs, kind):
     """The same MJCF under mj_step: a 2 Hz, 30 mm pad input keeps the corner's loops closed
     (MuJoCo's soft equalities within 0.5 mm) and the wheel follows the exact kinematics
     (camber and toe within 0.1 deg of the closed-loop solution at the same pad travel)."""
-    rig = rigs[kind]
+    rig = kc_rigs[kind]
     m, d = rig.m, rig.d
     rig.reset()
     d.qvel[:] = 0
