@@ -30,6 +30,19 @@ def write_text(tmp_path, text: str, name: str = "s.toml"):
     return p
 
 
+def assert_scenario_error(tmp_path, text: str, needle: str) -> None:
+    """A scenario file with ``text`` is refused with a message naming the file and holding
+    ``needle``."""
+    from vehicle.scenario import ScenarioError, load_scenario
+
+    p = write_text(tmp_path, text)
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(p)
+    msg = str(exc.value)
+    assert needle in msg, msg
+    assert str(p) in msg, msg
+
+
 # ---- the K&C rigs of the shipped hardpoint files (tests/test_kc_rig.py,
 # tests/test_linkage_kinematics.py): built once, every test leaves them reset ----------------
 LINKAGE_FILES = {name: kind for (_axle, kind), name in SHIPPED.items()}

@@ -13,7 +13,7 @@ import pytest
 from vehicle import paths
 from vehicle.cli import main
 from vehicle.scenario import ScenarioError, list_scenarios, load_scenario
-from conftest import write_text
+from conftest import assert_scenario_error, write_text
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -58,12 +58,7 @@ def test_every_shipped_scenario_parses_and_lists():
      "missing ['height']"),
 ])
 def test_scenario_errors_name_file_line_and_key(tmp_path, text, needle):
-    p = write_text(tmp_path, text)
-    with pytest.raises(ScenarioError) as exc:
-        load_scenario(p)
-    msg = str(exc.value)
-    assert needle in msg, msg
-    assert str(p) in msg, msg
+    assert_scenario_error(tmp_path, text, needle)
 
 
 def test_unknown_key_error_gives_the_line(tmp_path):

@@ -16,7 +16,7 @@ import pytest
 
 from vehicle import metrics, paths
 from vehicle.scenario import ScenarioError, list_scenarios, load_scenario
-from conftest import write_text
+from conftest import assert_scenario_error, write_text
 
 SHORT = 0.4  # s of each scenario in the invariant tests
 ALL = [p.stem for p in sorted(paths.scenarios_dir().glob("*.toml"))]
@@ -114,12 +114,7 @@ def test_a_reused_simulation_gives_the_same_bits():
     ("[scenario]\nname='x'\n[driver]\nrelease_x='entry'\n", "must be a number"),
 ])
 def test_new_keys_are_validated_with_file_and_line(tmp_path, text, needle):
-    p = write_text(tmp_path, text)
-    with pytest.raises(ScenarioError) as exc:
-        load_scenario(p)
-    msg = str(exc.value)
-    assert needle in msg, msg
-    assert str(p) in msg, msg
+    assert_scenario_error(tmp_path, text, needle)
 
 
 def test_error_names_the_line_of_a_bad_metric_option(tmp_path):
