@@ -356,3 +356,26 @@ def test_two_millisecond_step_matches_one(kind):
     m = compare(res[0.001].channels, res[0.002].channels, ("ay", "yaw_rate", "roll"))
     for ch, v in m.items():
         assert v.nrmse < 0.005, ch
+
+
+def test_rigid_links_car_closes_its_loops_with_equalities(tmp_path):
+    """A hardpoint file without ``[compliance]``: the legs and the tie rod are MuJoCo
+    equalities (closed loops), the kernel steers through the tie rod's equality datum, and
+    the car still settles at design and reaches the commanded road-wheel angle (1 %)."""
+    from vehicle import paths
+
+    text = (paths.hardpoints_dir() / "sedan_dw_front.toml").read_text()
+    rigid = tmp_path / "dw_rigid.toml"
+    rigid.write_text(text[:text.index("[compliance]")])
+    sim = Simulation(make_car("sedan", {"suspension.front.type": "double_wishbone",
+                                        "suspension.front.hardpoints": str(rigid)}))
+    m = sim.model
+    eqs = {m.equality(i).name for i in range(m.neq)}
+    assert {"car/fl/tie_rod", "car/fl/upper_link_front", "car/fr/upper_link_rear"} <= eqs
+    assert sim.wheels[0].steer_eq >= 0 and sim.wheels[0].steer_tendon < 0
+    sim.reset()
+    r = sim.run(1.5, Driver(Steering(Constant(0.05))))
+    for c in ("fl", "fr"):
+        assert abs(r[f"travel_{c}"][-1]) < 0.005
+        assert _upright_steer(sim, c) == pytest.approx(r[f"steer_{c}"][-1], rel=0.01, abs=2e-4)
+    assert r.meta["mujoco_warnings"] == {}
