@@ -104,14 +104,14 @@ def _axle_setup(params, tyre, axle: int) -> LinkageAxle:
     where = f"suspension.{('front', 'rear')[axle]}.hardpoints = {hp0.path}"
     if kc.axle_index(hp0) != axle:
         raise ValueError(f"{where}: the file is laid out for the {hp0.axle} axle")
-    wheel = kc._wheel_setup(params, tyre, axle)
+    wheel = kc.wheel_setup(params, tyre, axle)
     arms = sum(v for k, v in hp0.masses.items() if k in MASS_KEYS)
     upright = ax.unsprung_mass - wheel.mass - arms
     if upright <= 0.5:
         raise ValueError(f"{where}: arms ({arms:.1f} kg) leave {upright:.2f} kg of the "
                          f"{ax.unsprung_mass:.1f} kg unsprung corner for the upright")
     hp = dataclasses.replace(hp0, masses={**hp0.masses, "upright": upright})
-    kc._check_match(hp, params, tyre)
+    kc.check_match(hp, params, tyre)
     # the linkage's own weight at the pad: rig with gravity, no spring
     rig = kc.KCRig(hp, params, tyre, SpringSetup())
     rig.m.opt.gravity[2] = -GRAVITY
@@ -120,12 +120,7 @@ def _axle_setup(params, tyre, axle: int) -> LinkageAxle:
     rig.m.opt.gravity[:] = 0.0
     d = derive(params, tyre)
     load = (d.front, d.rear)[axle].static_corner_load - w_pad
-    mr, slope = kc.design_motion_ratio(hp, params, tyre)
-    force = load / mr
-    k = (ax.spring_rate - force * slope) / mr ** 2
-    length = rig.measure()[0]["spring_length"]
-    spring = SpringSetup(coil_rate=k, free_length=length + force / k,
-                         damping=ax.damping / mr ** 2)
+    spring = kc.spring_setup(hp, params, tyre, load=load)
     installed = kc.KCRig(hp, params, tyre, spring)
     dp = kc.design_point(installed)
     coefs, table, err = steer_map(installed, params["steering.max_road_wheel_angle"]) \

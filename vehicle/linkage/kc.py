@@ -113,7 +113,7 @@ def axle_index(hp: Hardpoints) -> int:
     return 0 if hp.axle == "front" else 1
 
 
-def _wheel_setup(params, tyre, axle: int = 0) -> WheelSetup:
+def wheel_setup(params, tyre, axle: int = 0) -> WheelSetup:
     from vehicle.derived import UPRIGHT_MASS_FRACTION
 
     ax = params.axles[axle]
@@ -142,7 +142,7 @@ def build_rig(hp: Hardpoints, params, tyre, spring: SpringSetup | None = None,
     x_axle = params.axles[i_axle].x
     chassis.add("geom", type="box", size=[0.3, 0.25, 0.05], pos=[x_axle, 0, 0.55 - h],
                 contype=0, conaffinity=0, group=2, rgba=[0.13, 0.32, 0.62, 0.4])
-    wheel = _wheel_setup(params, tyre, i_axle)
+    wheel = wheel_setup(params, tyre, i_axle)
     site_pos = corner_site_position(params, i_axle)
     origin = np.array(site_pos) + np.array([0, 0, h])
     for name, side in AXLE_CORNERS[hp.axle]:
@@ -423,21 +423,23 @@ def design_motion_ratio(hp: Hardpoints, params, tyre, h: float = FD_STEP
     return mr, slope
 
 
-def spring_setup(hp: Hardpoints, params, tyre, preload: bool = True) -> SpringSetup:
+def spring_setup(hp: Hardpoints, params, tyre, preload: bool = True,
+                 load: float | None = None) -> SpringSetup:
     """Coil rate, free length and damper for the axle's wheel rate ``spring_rate`` and wheel
     damping ``damping`` (vehicle file) at design position.
 
-    The spring force F_s = W / MR carries the sprung corner load W (virtual work), and the
-    wheel rate of a preloaded linkage is k MR^2 + F_s dMR/ds, so
-    k_coil = (k_wheel - F_s dMR/ds) / MR^2 (without preload: k_wheel / MR^2); the damper
+    The spring force F_s = W / MR carries the pad load W (virtual work; by default the
+    axle's sprung corner load, none without ``preload``), and the wheel rate of a preloaded
+    linkage is k MR^2 + F_s dMR/ds, so k_coil = (k_wheel - F_s dMR/ds) / MR^2; the damper
     c = c_wheel / MR^2 (coil-over: same motion ratio)."""
     from vehicle.derived import derive
 
     mr, slope = design_motion_ratio(hp, params, tyre)
     i = axle_index(hp)
     ax = params.axles[i]
-    load = (derive(params, tyre).front, derive(params, tyre).rear)[i].sprung_corner_load \
-        if preload else 0.0
+    if load is None:
+        d = derive(params, tyre)
+        load = (d.front, d.rear)[i].sprung_corner_load if preload else 0.0
     force = load / mr
     k = (ax.spring_rate - force * slope) / mr ** 2
     length = KCRig(hp, params, tyre, SpringSetup()).measure()[0]["spring_length"]
@@ -454,11 +456,11 @@ def make_rig(suspension: str | Hardpoints = "double_wishbone", params=None, tyre
     params = load_preset("sedan") if params is None else params
     tyre = make_tyre(params) if tyre is None else tyre
     hp = suspension if isinstance(suspension, Hardpoints) else load_hardpoints(suspension)
-    _check_match(hp, params, tyre)
+    check_match(hp, params, tyre)
     return KCRig(hp, params, tyre, spring_setup(hp, params, tyre, preload))
 
 
-def _check_match(hp: Hardpoints, params, tyre, tol: float = 2e-3) -> None:
+def check_match(hp: Hardpoints, params, tyre, tol: float = 2e-3) -> None:
     """Warn when the hardpoints were laid out for another track or ride height."""
     import warnings
 
@@ -843,6 +845,7 @@ def main(args=None) -> int:
 
 
 __all__ = ["KCRig", "build_rig", "make_rig", "spring_setup", "design_motion_ratio",
+           "wheel_setup", "check_match",
            "trim_bump_steer",
            "design_point", "bump_curves", "roll_curves", "write_report", "main",
            "add_arguments"]
