@@ -3,11 +3,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -55,47 +50,57 @@ def _summary(out):
 
 # ------------------------------------------------------------------------------ definitions
 def test_designs_grid_zip_lhs_random():
-    ax = [{"path": "vehicle.suspension.front.spring_rate", "values": [1.0, 2.0, 3.0]},
+    ax = [{"path": "vehicle.suspension.front.spring_rate", "values": [2e4, 2.5e4, 3e4]},
           {"path": "initial.speed_kmh", "values": [10.0, 20.0, 30.0]}]
-    grid = from_dict({"sweep": {"name": "g", "scenario": "x", "axes": ax}})
+    base = "hump_split_20kmh"
+    grid = from_dict({"sweep": {"name": "g", "scenario": base, "axes": ax}})
     assert len(grid.cases) == 9
-    z = from_dict({"sweep": {"name": "z", "scenario": "x", "design": "zip", "axes": ax}})
-    assert [tuple(c.values()) for c in z.cases] == [(1.0, 10.0), (2.0, 20.0), (3.0, 30.0)]
-    rax = [{"path": "vehicle.suspension.front.spring_rate", "range": [0.0, 1.0]},
+    z = from_dict({"sweep": {"name": "z", "scenario": base, "design": "zip", "axes": ax}})
+    assert [tuple(c.values()) for c in z.cases] == [(2e4, 10.0), (2.5e4, 20.0), (3e4, 30.0)]
+    rax = [{"path": "vehicle.suspension.front.spring_rate", "range": [2e4, 3e4]},
            {"path": "road.friction", "range": [0.5, 1.0]}]
-    lhs = from_dict({"sweep": {"name": "l", "scenario": "x", "design": "lhs", "samples": 10,
+    lhs = from_dict({"sweep": {"name": "l", "scenario": base, "design": "lhs", "samples": 10,
                                "seed": 3, "axes": rax}})
-    u = np.array([[c["vehicle.suspension.front.spring_rate"], (c["road.friction"] - 0.5) / 0.5]
-                  for c in lhs.cases])
+    u = np.array([[(c["vehicle.suspension.front.spring_rate"] - 2e4) / 1e4,
+                   (c["road.friction"] - 0.5) / 0.5] for c in lhs.cases])
     # a Latin hypercube puts exactly one sample in each of the 10 strata of every axis
     for d in range(2):
         assert sorted(np.floor(u[:, d] * 10).astype(int)) == list(range(10))
-    r1 = from_dict({"sweep": {"name": "r", "scenario": "x", "design": "random", "samples": 5,
+    r1 = from_dict({"sweep": {"name": "r", "scenario": base, "design": "random", "samples": 5,
                               "seed": 7, "axes": rax}})
-    r2 = from_dict({"sweep": {"name": "r", "scenario": "x", "design": "random", "samples": 5,
+    r2 = from_dict({"sweep": {"name": "r", "scenario": base, "design": "random", "samples": 5,
                               "seed": 7, "axes": rax}})
     assert r1.cases == r2.cases
 
 
 @pytest.mark.parametrize("raw, needle", [
-    ({"sweep": {"name": "a", "scenario": "x", "axes": [{"path": "vehicle.suspension.front.sprng",
-                                                        "values": [1]}]}}, "no vehicle parameter"),
-    ({"sweep": {"name": "a", "scenario": "x", "design": "zip", "axes": [
+    ({"sweep": {"name": "a", "scenario": "hump_split_20kmh", "axes": [
+        {"path": "vehicle.suspension.front.sprng", "values": [1]}]}},
+     "unknown key 'sprng' in [suspension.front]"),
+    ({"sweep": {"name": "a", "scenario": "hump_split_20kmh", "design": "zip", "axes": [
         {"path": "road.friction", "values": [1, 2]},
         {"path": "initial.speed", "values": [1]}]}}, "equal length"),
-    ({"sweep": {"name": "a", "scenario": "x", "desing": "grid", "axes": []}}, "did you mean"),
-    ({"sweep": {"name": "a", "scenario": "x", "design": "lhs", "samples": 4,
+    ({"sweep": {"name": "a", "scenario": "hump_split_20kmh", "desing": "grid", "axes": []}},
+     "did you mean"),
+    ({"sweep": {"name": "a", "scenario": "hump_split_20kmh", "design": "lhs", "samples": 4,
                 "axes": [{"path": "road.friction", "values": [1]}]}}, "needs range"),
 ])
 def test_definition_errors(raw, needle):
-    with pytest.raises(SweepError, match=needle):
+    with pytest.raises(SweepError) as exc:
         from_dict(raw)
+    assert needle in str(exc.value)
 
 
 def test_shipped_sweeps_parse():
-    for name in ("front_bar_split_hump", "roll_split_understeer", "friction_lane_change"):
-        sw = load_sweep(name)
-        assert sw.cases and sw.metrics
+    """Every shipped sweep file passes the load-time checks (its cases against its base
+    scenario, its metric names)."""
+    from vehicle import paths
+
+    files = sorted((paths.scenarios_dir() / "sweeps").glob("*.toml"))
+    assert len(files) >= 3
+    for f in files:
+        sw = load_sweep(f)
+        assert sw.cases and sw.metrics, f
 
 
 # -------------------------------------------------------------------------------- run modes
@@ -140,78 +145,47 @@ def test_peak_roll_rate_rises_with_front_bar(tmp_path):
 
 # ------------------------------------------------------------------------------- faults
 @pytest.mark.slow
-def test_diverging_and_invalid_cases_are_recorded(tmp_path):
-    """A spring of 1e9 N/m at a 1 ms step would diverge (wheel-hop period 0.1 ms: the run
-    is refused with the car's largest stable timestep); a negative rate is invalid; both are
-    recorded with their error text, the others finish."""
-    (tmp_path / "base.toml").write_text(BASE)
+def test_diverging_and_invalid_cases_are_recorded(tmp_path, monkeypatch):
+    """A 1e7 N/m front spring at a 4 ms step would diverge (the wheel hop at 96 Hz: 2.4 rad
+    per step, beyond the explicit limit of 2; the sedan's own limit is 4.8 ms): the run is
+    refused with the car's largest stable timestep (vehicle.stability); a case whose axis values are each valid but whose
+    combination is not (the CG behind the rear axle) fails when it runs, in a sweep too large
+    to check every case at load. Both are recorded with their error text, the others finish,
+    and summary.csv lists all cases with their status."""
+    import vehicle.sweep as sweep_mod
+
+    (tmp_path / "base.toml").write_text(BASE.replace('duration = 2.5', 'duration = 0.5\n'
+                                                     'timestep = 0.004\n'
+                                                     'output_interval = 0.004'))
     f = tmp_path / "s.toml"
     f.write_text("""
 [sweep]
 name = "f"
 scenario = "base.toml"
+design = "zip"
 [[sweep.axes]]
-path = "vehicle.suspension.front.spring_rate"
-values = [24453.0, 1.0e9, -5.0]
+path = "suspension.front.spring_rate"
+values = [24453.0, 1.0e7, 24453.0]
+[[sweep.axes]]
+path = "mass.cg_to_front_axle"
+values = [1.2, 1.2, 2.0]
+[[sweep.axes]]
+path = "geometry.wheelbase"
+values = [2.6, 2.6, 1.9]
 [outputs]
 metrics = ["peak_abs_roll_rate_rad_per_s"]
 """)
+    monkeypatch.setattr(sweep_mod, "FULL_CHECK_CASES", 0)  # per-axis checks only
     res = run_sweep(f, tmp_path / "o", mode="serial", quiet=True)
     assert res["finished"] == 1 and res["failed"] == 2
     div = json.loads((tmp_path / "o" / "failed" / "case_00001.json").read_text())
     bad = json.loads((tmp_path / "o" / "failed" / "case_00002.json").read_text())
     assert "UnstableTimestep" in div["error"] and "largest stable timestep" in div["error"]
-    assert "spring_rate" in bad["error"] and "must be > 0" in bad["error"]
+    assert "cg_to_front_axle" in bad["error"] and "wheelbase" in bad["error"]
+    rows = list(csv.DictReader((tmp_path / "o" / "summary.csv").open()))
+    assert [r["status"] for r in rows] == ["ok", "failed", "failed"]
+    assert "UnstableTimestep" in rows[1]["error"] and not rows[0]["error"]
 
 
-def _children(pid):
-    import psutil
-
-    return psutil.Process(pid).children(recursive=True)
-
-
-@pytest.mark.slow
-def test_killed_worker_and_interrupt_lose_nothing(tmp_path):
-    """A worker process killed mid-sweep: every case still finishes. Ctrl-C: the finished
-    cases stay on disk and --resume runs only the rest."""
-    f = _sweep_file(tmp_path, "[0.0, 5000.0, 10000.0, 15000.0, 20000.0, 25000.0]")
-    out = tmp_path / "k"
-    cmd = [sys.executable, "-m", "vehicle.cli", "sweep", str(f), "--out", str(out),
-           "--mode", "processes", "--workers", "2"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.time() + 120
-        killed = False
-        while time.time() < deadline and proc.poll() is None:
-            kids = [k for k in _children(proc.pid) if "python" in k.name().lower()]
-            if kids and list((out / "cases").glob("case_*.json")) if (out / "cases").exists() \
-                    else False:
-                kids[-1].send_signal(signal.SIGKILL)
-                killed = True
-                break
-            time.sleep(0.2)
-        assert killed, "no worker to kill"
-        proc.wait(timeout=300)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert len(list((out / "cases").glob("case_*.json"))) == 6, proc.stderr.read()
-    assert (out / "summary.csv").exists()
-    # interrupt a second sweep after its first case, then resume
-    out2 = tmp_path / "i"
-    proc = subprocess.Popen(cmd[:6] + [str(out2), "--mode", "serial"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and proc.poll() is None:
-        if (out2 / "cases").exists() and list((out2 / "cases").glob("case_*.json")):
-            proc.send_signal(signal.SIGINT)
-            break
-        time.sleep(0.1)
-    proc.wait(timeout=60)
-    first = {p.name for p in (out2 / "cases").glob("case_*.json")}
-    assert 1 <= len(first) < 6
-    with pytest.raises(SweepError, match="--resume"):
-        run_sweep(f, out2, mode="serial", quiet=True)
-    res = run_sweep(f, out2, mode="serial", resume=True, quiet=True)
-    assert res["ran"] == 6 - len(first) and res["finished"] == 6
-    assert first <= {p.name for p in (out2 / "cases").glob("case_*.json")}
+# The faults of a running sweep (killed workers and parents, Ctrl-C, locks, damaged case
+# files) are tested in tests/test_sweep_faults.py.
