@@ -10,7 +10,7 @@ series has exactly the class PSD per line, vehicle.roughness), against the integ
 (the roll gradient's term), the roll of the vertical-only model (the tilted normal and the
 tyre forces that balance it cancel in roll at the contact points), the Fiala tyre's
 closed-form trail and its Gaussian moments (statistical linearisation), and MuJoCo itself
-for the steering rack's soft equality.
+for the steer servo (the compiled car's steered inertia, the servo's response).
 """
 from __future__ import annotations
 
@@ -225,40 +225,56 @@ def test_aligning_moment_acts_behind_the_contact_point(sedan_tyre):
     assert np.allclose(RideModel(p, tyre, lateral=True, yaw=True).G_force, m.G)
 
 
-def test_steering_rack_lag_is_mujocos_soft_equality():
-    """A hinge held to a 0.05 mrad datum by a joint equality of the car's "steering" class
-    (solref read from mjcf/car.xml, MuJoCo's own solimp), simulated by MuJoCo itself at
-    0.05 ms steps: its step response is the critically damped second-order lag of
-    steering_rack_dynamics, 1 - (1 + w t) exp(-w t), within 1 % of the step. (The step is
-    as small as the car's steer errors, 0.2 mrad r.m.s.: the impedance d grows from d0 to
-    d_max over solimp's width, 1 mrad, and a 10 mrad step would see a stiffer rack.)"""
-    import xml.etree.ElementTree as ET
-
+def test_steering_lag_is_the_mujoco_cars_steer_servo(sedan_tyre):
+    """The steered corner's inertia about its hinge is the compiled car's mass-matrix
+    diagonal (mj_fullM), and a hinge of that inertia held by the car's steer servo
+    (vehicle.build.steer_servo, the car's implicitfast integrator and 1 ms step), driven
+    by a sine command in MuJoCo itself, follows J d'' = kp (c - d) - kv d' (the model's
+    omega, zeta) within 0.5 % and 0.1 deg from 0.5 to 5 Hz; its low-frequency lag is
+    kv / kp = 9 ms."""
     import mujoco
 
-    from vehicle import paths
-    from vehicle.analytic.ride import steering_rack_dynamics
+    from vehicle import names
+    from vehicle.analytic.ride import steered_inertia, steering_servo_dynamics
+    from vehicle.build import CarSpec, build_scene, compile_scene, steer_servo
 
-    root = ET.parse(paths.mjcf_dir() / "car.xml").getroot()
-    solref = next(d.find("equality").get("solref") for d in root.iter("default")
-                  if d.get("class") == "steering")
-    m = mujoco.MjModel.from_xml_string(
-        "<mujoco><option timestep='5e-5' gravity='0 0 0'/><worldbody><body>"
-        "<joint name='h' type='hinge' axis='0 0 1'/><geom type='box' size='0.2 0.1 0.1' "
-        "mass='20'/></body></worldbody><equality><joint joint1='h' polycoef='5e-5 0 0 0 0' "
-        f"solref='{solref}'/></equality></mujoco>")
+    p, tyre = sedan_tyre
+    m = compile_scene(build_scene([CarSpec(p, tyre, "car")], Road())[0])
     d = mujoco.MjData(m)
-    w, zeta = steering_rack_dynamics()
-    assert zeta == pytest.approx(1.0)
-    t, q = [], []
-    while d.time < 0.04:
-        mujoco.mj_step(m, d)
-        t.append(d.time)
-        q.append(d.qpos[0])
-    t = np.array(t)
-    expected = 5e-5 * (1 - (1 + w * t) * np.exp(-w * t))
-    assert np.max(np.abs(np.array(q) - expected)) < 0.01 * 5e-5
-    assert 2 / w == pytest.approx(8.4e-3, rel=0.02)     # the lag at low frequency
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    J = steered_inertia(p)
+    for c in ("fl", "fr"):
+        dof = m.jnt_dofadr[m.joint(names.full("car", c, names.STEER_JOINT)).id]
+        assert M[dof, dof] == pytest.approx(J, rel=1e-9), c
+    kp, kv = p["steering.stiffness"], p["steering.damping"]
+    _, gain, bias = steer_servo(kp, kv)
+    w0, zeta = steering_servo_dynamics(p)
+    hinge = mujoco.MjModel.from_xml_string(
+        f"<mujoco><option timestep='{m.opt.timestep}' integrator='implicitfast' "
+        "gravity='0 0 0'/><worldbody><body><joint name='h' type='hinge' axis='0 0 1'/>"
+        f"<inertial pos='0 0 0' mass='10' diaginertia='{J} {J} {J}'/></body></worldbody>"
+        f"<actuator><general joint='h' gainprm='{gain}' biastype='affine' "
+        f"biasprm='{bias[0]} {bias[1]} {bias[2]}'/></actuator></mujoco>")
+    for f in (0.5, 2.0, 5.0):
+        w = 2 * math.pi * f
+        dh = mujoco.MjData(hinge)
+        t, q = [], []
+        while dh.time < 10 / f:
+            dh.ctrl[0] = 1e-3 * math.cos(w * dh.time)
+            mujoco.mj_step(hinge, dh)
+            t.append(dh.time)
+            q.append(dh.qpos[0])
+        t, q = np.array(t), np.array(q)
+        last = t > 5 / f
+        got = _fit(t[last], q[last], w) / 1e-3
+        s = 1j * w
+        expected = w0 ** 2 / (s * s + 2 * zeta * w0 * s + w0 ** 2)
+        assert abs(got) == pytest.approx(abs(expected), rel=5e-3), f
+        assert abs(np.degrees(np.angle(got / expected))) < 0.1, f
+    assert 2 * zeta / w0 == pytest.approx(kv / kp, rel=1e-9)
+    assert kv / kp == pytest.approx(9e-3, rel=0.02)
 
 
 @pytest.mark.parametrize("sigma", [0.004, 0.02])

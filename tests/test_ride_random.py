@@ -17,7 +17,7 @@ docstring gives the figures): the crossfall's tilted normal at the contact point
 the wheel centre), the wheels' spin gyroscope (spin inertia cut 1.7 -> 0.2 kg m^2: MuJoCo's
 yaw +25 %, the model's +26 %), the aligning moments (a linear tyre with and without its
 trail: rear load +13 % in MuJoCo, +14 % in the model), the sampled driver and the steering
-rack's lag (MuJoCo's steer lags its command by 9 ms) and the lateral tyre at the road's slip
+steer servo's lag (MuJoCo's steer lags its command by 9 ms) and the lateral tyre at the road's slip
 level (MuJoCo's FRF moves with the amplitude as the statistically linearised model does).
 Also checked: the cornering stiffness doubled (MuJoCo's rear load +250 % at 1.75 Hz, the
 model's +262 %) and 40 and 90 km/h (within 5.7 % and 4.1 deg, the worst at the ends of the

@@ -118,16 +118,16 @@ MuJoCo car has besides (test_ride_crosscheck and test_ride_frf measure their siz
   trail, :attr:`pneumatic_trail`, from the tyre at the static load; the kernel applies
   Mz about the road normal at P): each lateral force acts t behind its contact point in
   yaw (:attr:`G_force` against :attr:`G`, where the slip velocity is taken). The front
-  ones reach the body through the steering rack's equality constraint, stiff enough that
-  the steer deflection they cause is < 1 % of the steer (measured). A linear tyre with
+  ones reach the body through the steer servo (vehicle.build), stiff enough that the
+  steer deflection they cause is < 1 % of the steer (0.1 mrad under 60 N m). A linear tyre with
   t = 0.068 m against t = 0: MuJoCo's rear tyre load FRF changes by +13 % at 1.5 Hz,
   this option by +14 %.
 
 * ``steering_lag`` and ``driver_sample`` [s] (with ``driver_preview``, section
   "Steering"): the MuJoCo driver's command is computed once per output sample (its
-  velocity feedback one sample old) and the steer hinge follows it through the rack's
-  soft equality constraint (a critically damped second-order lag, 8.4 ms at low
-  frequency). Together 13 ms: at 1-2 Hz, 5-10 deg of the steer phase, which the roll,
+  velocity feedback one sample old) and the steer hinge follows it through the steer
+  servo (an overdamped second-order lag, kv / kp = 9 ms at low frequency). Together
+  about 13 ms: at 1-2 Hz, 5-10 deg of the steer phase, which the roll,
   sway and yaw of the path-following car feel.
 
 * ``slip_rms`` (with ``lateral``; section "Tyre at a slip level"): the lateral tyre's
@@ -175,16 +175,12 @@ positions extrapolated there, i.e. its velocity terms are one sample T old: with
 ``driver_sample`` = T, dv . q' is delayed by the first-order Pade approximant
 (1 - sT/2)/(1 + sT/2) (one state w, w' = (2/T)(dv . q' - w), delayed = 2w - dv . q').
 The kernel ramps the command linearly between samples (no further delay) into the steer
-hinge's joint equality, which MuJoCo solves softly: a'' = -d b delta' - d^2 k (delta -
-delta_cmd) with b = 2 / (d_max tc), k = 1 / (d_max^2 tc^2 zeta^2) from the equality's
-solref (tc, zeta) and solimp (d = d0 near zero violation, d_max):
-:func:`steering_rack_dynamics` reads them from mjcf/car.xml's "steering" class (compiled,
-so MuJoCo's default solimp fills in): omega = 237 rad/s, zeta = 1 for the shipped car.
-With ``steering_lag`` the two states delta, delta' follow
+servo of vehicle.build, force kp (delta_cmd - delta) - kv delta' on the steered corner of
+inertia J about its hinge (:func:`steered_inertia`): :func:`steering_servo_dynamics` gives
+omega^2 = kp / J, 2 zeta omega = kv / J (omega = 787 rad/s, zeta = 3.6 for the sedan: real
+poles at kp / kv = 111 rad/s and kv / J). With ``steering_lag`` the two states delta, delta' follow
 delta'' = omega^2 (delta_cmd - delta) - 2 zeta omega delta', and the front wheels' slip
-velocity takes -V delta (the actual angle) instead of -V delta_cmd. MuJoCo's recorded
-steer against its recorded command: 9 ms (8.4-9.5 ms, 0.5-20 Hz), the filter explains the
-steer to 1.1 % r.m.s. These states sit at the end of the state vector (``steer_states``).
+velocity takes -V delta (the actual angle) instead of -V delta_cmd. These states sit at the end of the state vector (``steer_states``).
 
 Tyre at a slip level (option ``slip_rms``)
 -----------------------------------------
@@ -216,7 +212,7 @@ rb = zr_l - zr_r linearised); outputs ``heave``, ``pitch``, ``roll``, their
 z - x_s theta + y_s phi differentiated twice), and per corner ``travel_c``, ``fz_c``
 (dynamic tyre load kt (zr - zw) + ct (zr' - zw')), ``zw_c``; with the lateral options
 also ``sway`` (y), ``yaw`` (psi), ``steer`` (the front road-wheel angle: the driver's, or
-the rack's with ``steering_lag``) and per corner ``fy_c`` (lateral tyre force, ISO-W: the
+the steer servo's with ``steering_lag``) and per corner ``fy_c`` (lateral tyre force, ISO-W: the
 kernel's sign). A road of two tracks
 (vehicle.roughness) reaches wheel i as w_L(y_i) z_L + w_R(y_i) z_R delayed by
 (a - x_i) / V (:func:`track_frequency_response`); a one-input road (in-phase, anti-phase,
@@ -638,7 +634,7 @@ class RideModel:
     @property
     def steer_states(self) -> int:
         """Number of steering states at the end of the state vector: the driver's sample
-        delay (1, with ``driver_sample``) and the rack's lag (2, with ``steering_lag``)."""
+        delay (1, with ``driver_sample``) and the steer servo's lag (2, with ``steering_lag``)."""
         return (1 if self.driver_sample > 0 else 0) + (2 if self.steering_lag else 0)
 
     def _steering_dynamics(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
@@ -648,7 +644,7 @@ class RideModel:
         n, ne = self.n, self.steer_states
         dq, dv = self.driver_steer_terms(speed)
         E = np.zeros((ne, 2 * n + ne))
-        cmd = np.zeros(2 * n + ne)           # the command the rack receives
+        cmd = np.zeros(2 * n + ne)           # the command the steer servo receives
         cmd[:n] = dq
         k = 0
         if self.driver_sample > 0:
@@ -664,7 +660,7 @@ class RideModel:
             cmd[n:2 * n] = dv
         if not self.steering_lag:
             return E, cmd
-        w, zeta = steering_rack_dynamics()
+        w, zeta = steering_servo_dynamics(self.params)
         # delta'' = w^2 (cmd - delta) - 2 zeta w delta'
         E[k, 2 * n + k + 1] = 1.0
         E[k + 1] = w * w * cmd
@@ -733,7 +729,7 @@ class RideModel:
 
     def steer_row(self, speed: float, ns: int) -> np.ndarray:
         """(ns,): the front road-wheel angle delta = row . X (the driver's command, or
-        the rack's output with ``steering_lag``)."""
+        the steer servo's output with ``steering_lag``)."""
         if self.steer_states:
             return self._expand(self._steering_dynamics(speed)[1], ns)
         return self._expand(np.concatenate(self.driver_steer_terms(speed)), ns)
@@ -1413,37 +1409,48 @@ def equivalent_lateral_gains(tyre, fz: float, slip_rms: float, side: int = 1,
     return c_eq, float(np.sum(w * ts * f[:, 2])) / var / c_eq
 
 
-@functools.lru_cache(maxsize=1)
-def steering_rack_dynamics() -> tuple[float, float]:
-    """(omega [rad/s], zeta) of the MuJoCo steering rack: the steer hinge held to its
-    command by the soft joint equality of mjcf/car.xml's "steering" class. MuJoCo's soft
-    constraint gives the constrained acceleration a = -d (b v + k r) (+ (1 - d) times the
-    unconstrained one, left out: the aligning moment's share is < 1 %), with
-    b = 2 / (d_max tc), k = d / (d_max^2 tc^2 zeta_ref^2) (solref = (tc, zeta_ref), solimp
-    (d0, d_max, ...) with d = d0 at zero violation), i.e. a second-order lag of
-    omega^2 = d0^2 / (d_max^2 tc^2 zeta_ref^2) and damping 2 zeta omega = 2 d0 / (d_max tc).
-    The values are read from the compiled car (MuJoCo fills in its default solimp)."""
-    import xml.etree.ElementTree as ET
+def steering_servo_dynamics(params: VehicleParams) -> tuple[float, float]:
+    """(omega [rad/s], zeta) of the MuJoCo car's steering at a front road wheel: the steer
+    hinge held to its command by the steer servo of vehicle.build (force kp (delta_cmd -
+    delta) - kv delta', kp = ``steering.stiffness``, kv = ``steering.damping``) against the
+    steered corner's inertia J about the hinge (:func:`steered_inertia`):
+    J delta'' = kp (delta_cmd - delta) - kv delta', i.e. omega^2 = kp / J and
+    2 zeta omega = kv / J. The aligning moment's yield (Mz / kp, 0.1 mrad under 60 N m)
+    is left out. For the sedan zeta = 3.6: two real poles, kp / kv = 111 rad/s and
+    kv / J; at low frequency a lag of kv / kp = 9 ms."""
+    kp, kv = float(params["steering.stiffness"]), float(params["steering.damping"])
+    J = steered_inertia(params)
+    if not (kp > 0 and kv >= 0 and J > 0):
+        raise ValueError(f"steering.stiffness = {kp}, steering.damping = {kv}: the steering "
+                         "lag needs stiffness > 0 and damping >= 0")
+    omega = math.sqrt(kp / J)
+    return omega, kv / J / (2.0 * omega)
 
-    import mujoco
+
+def steered_inertia(params: VehicleParams) -> float:
+    """Inertia [kg m^2] of a front corner about its steer hinge in the MuJoCo car
+    (vehicle.build's equivalent corner): the steer joint's armature (mjcf/car.xml, class
+    "steer"), the upright's own inertia and the wheel's transverse inertia (both bodies
+    centred on the hinge axis)."""
+    from vehicle.derived import UPRIGHT_INERTIA, WHEEL_TRANSVERSE_INERTIA
+
+    return (_steer_armature() + UPRIGHT_INERTIA
+            + WHEEL_TRANSVERSE_INERTIA * params.front.wheel_spin_inertia)
+
+
+@functools.lru_cache(maxsize=1)
+def _steer_armature() -> float:
+    """The steer joint's armature [kg m^2] of mjcf/car.xml's "steer" class."""
+    import xml.etree.ElementTree as ET
 
     from vehicle import paths
 
     root = ET.parse(paths.mjcf_dir() / "car.xml").getroot()
-    eq = next(d.find("equality") for d in root.iter("default") if d.get("class") == "steering")
-    attrs = " ".join(f'{k}="{eq.get(k)}"' for k in ("solref", "solimp") if eq.get(k))
-    m = mujoco.MjModel.from_xml_string(
-        "<mujoco><worldbody><body><joint name='a'/><geom size='0.1'/></body>"
-        "<body><joint name='b'/><geom size='0.1'/></body></worldbody>"
-        f"<equality><joint joint1='a' joint2='b' {attrs}/></equality></mujoco>")
-    tc, zr = (float(v) for v in m.eq_solref[0])
-    if not (tc > 0 and zr > 0):
-        raise ValueError(f"mjcf/car.xml steering equality solref = ({tc}, {zr}): the rack "
-                         "lag needs MuJoCo's (timeconst, dampratio) form, both > 0")
-    d0, dmax = (float(v) for v in m.eq_solimp[0][:2])
-    omega = d0 / (dmax * tc * zr)
-    zeta = (d0 / (dmax * tc)) / omega
-    return omega, zeta
+    for d in root.iter("default"):
+        if d.get("class") == "steer":
+            joint = d.find("joint")
+            return float(joint.get("armature", 0.0)) if joint is not None else 0.0
+    raise ValueError("mjcf/car.xml has no default class 'steer' (the steer hinge's)")
 
 
 def _upright_inertia() -> tuple[float, float]:

@@ -24,7 +24,7 @@ windows of ``FRF_SEGMENT`` s, 50 % overlap. The model: ``reference_model`` (grav
 unsprung inertia, lateral with yaw, the tyres' aligning moments and the wheels' spin
 gyroscope, the crossfall's tilted normal, longitudinal with the driver's speed control
 and, on the roads that need steering, the path follower linearised, sampled as the run
-samples it and steering through the rack's lag; its lateral tyres linearised at the slip
+samples it and steering through the steer servo's lag; its lateral tyres linearised at the slip
 level the road gives), its :func:`~vehicle.analytic.ride.road_frequency_response` at the
 run's mean speed. Targets: |H| within 5 % and phase within 5 deg, 0.5-20 Hz, wherever
 the coherence exceeds 0.95, except in the wheelbase filter's notches
@@ -35,7 +35,7 @@ rear contributions cancel and what is left is second-order.
 What the anti-phase and one-track roads needed (below about 6.5 Hz, where roll couples
 with sway and yaw through the tyres' lateral forces, vehicle.analytic.ride's options):
 the crossfall's tilted normal acting at the contact point (ground level), the wheels'
-spin gyroscope, the aligning moments, the sampled driver and the steering rack's lag,
+spin gyroscope, the aligning moments, the sampled driver and the steer servo's lag,
 and the lateral tyre at the road's slip level. Each was found by a MuJoCo experiment
 against the model with and without it (tests/test_ride_random.py's docstring lists
 them); without them MuJoCo's roll was 10 % and its rear tyre load and travel 21-25 %
@@ -103,7 +103,7 @@ def reference_model(params, tyre, speed: float, steering: bool = True,
     crossfall, longitudinal with the speed controller); with ``steering`` the path
     follower of the runs (vehicle.drivers.PathFollower's default pure pursuit, preview
     max(min_preview, preview_time V)) linearised at ``speed``, sampled every
-    ``driver_sample`` s (the run's output interval) and steering through the rack's lag.
+    ``driver_sample`` s (the run's output interval) and steering through the steer servo's lag.
     ``road``: linearise the lateral tyres at the slip level they reach over it
     (RideModel.linearised_for_road)."""
     from vehicle.analytic.ride import RideModel
@@ -207,16 +207,43 @@ class FRFChannel:
 
 
 #: entries of a measure_frf result that are objects, not figures (left out of summary.json)
-FRF_OBJECTS = ("channels", "model", "roughness")
+FRF_OBJECTS = ("channels", "model", "roughness", "run")
 
 
-def measure_frf(case: str, speed_kmh: float = FRF_SPEED_KMH, duration: float = FRF_DURATION,
-                seed: int = 2, timestep: float = 0.001, segment: float = FRF_SEGMENT,
-                outputs=FRF_OUTPUTS, vehicle="sedan", overrides=None) -> dict:
-    """One FRF case in MuJoCo against the reference model (module docstring). The result
-    holds the figures, the ``channels`` (FRFChannel per output), the ``model`` and the
-    ``roughness`` (to evaluate other models against the same measurement)."""
-    from vehicle.analytic.ride import RideModel
+#: the recorded channels an FRF run keeps besides FRF_OUTPUTS (the lateral motion, to
+#: compare other outputs of the model against the same run)
+FRF_RECORDED = ("y", "yaw", "steer", "steer_command", "vx") + tuple(
+    f"fy_{c}" for c in CORNERS) + tuple(f"fz_{c}" for c in CORNERS) + tuple(
+    f"travel_{c}" for c in CORNERS)
+
+
+@dataclass
+class FRFRun:
+    """One MuJoCo run of an FRF case: ``zr`` (n, 4) the road heights under the wheel
+    centres, ``channels`` the recorded outputs (FRF_OUTPUTS and FRF_RECORDED, with
+    ``seat_velocity`` the seat point's vertical velocity), all after RMS_SETTLE s, sampled
+    at ``fs`` Hz; the car's ``params`` and ``tyre``, the ``roughness``."""
+
+    case: str
+    params: object
+    tyre: object
+    roughness: Roughness
+    fs: float
+    zr: np.ndarray
+    channels: dict
+    mean_speed: float
+    lateral_excursion_m: float
+    build_s: float
+    run_s: float
+    settings: dict = field(default_factory=dict)
+
+
+def run_frf(case: str, speed_kmh: float = FRF_SPEED_KMH, duration: float = FRF_DURATION,
+            seed: int = 2, timestep: float = 0.001, vehicle="sedan",
+            overrides=None) -> FRFRun:
+    """The MuJoCo run of one FRF case (module docstring): the car at ``speed_kmh`` over
+    :func:`frf_road`, steered by the path follower on the straight line y = 0 wherever the
+    road is not symmetric, its speed held by the PI controller."""
     from vehicle.drivers import Constant, Driver, PathFollower, Polyline, SpeedPI, Steering
     from vehicle.road import Road
     from vehicle.simulate import Simulation, make_car
@@ -225,45 +252,83 @@ def measure_frf(case: str, speed_kmh: float = FRF_SPEED_KMH, duration: float = F
     car = make_car(vehicle, overrides)
     rough = frf_road(case, V, duration, car.params.front.track, seed)
     road = Road(roughness=rough, length=rough.x_end + 50.0)
-    steering = case != "in_phase"   # a symmetric road needs no steering to run straight
     t0 = time.perf_counter()
     sim = Simulation(car, road, timestep)
     build_s = time.perf_counter() - t0
     sim.reset(speeds=V)
     steer = PathFollower.for_vehicle(car.params, Polyline([-10.0, 1e6], [0.0, 0.0])) \
-        if steering else Steering(Constant(0.0))
+        if case_steers(case) else Steering(Constant(0.0))
     r = sim.run(duration, Driver(steer, SpeedPI(Constant(V))), output_dt=OUTPUT_DT)
     run_s = time.perf_counter() - t0 - build_s
     zr = wheel_road_heights(sim, r)
     seat = comfort.seat_acceleration(r, sim)
     t = r["time"]
     sel = t > RMS_SETTLE
-    fs = 1.0 / float(np.median(np.diff(t)))
-    v_mean = float(np.mean(r["vx"][sel]))
-    model = reference_model(car.params, car.tyre, v_mean, steering, OUTPUT_DT, rough)
-    plain = RideModel(car.params, car.tyre)
-    nper = int(round(segment * fs))
-    u = zr[sel, 0]
-    channels, plain_err = {}, {}
+    keep = {o: np.asarray(r[o])[sel].copy() for o in FRF_OUTPUTS + FRF_RECORDED
+            if o != "seat_acceleration" and o in r.channels}
+    keep["seat_velocity"] = seat["vel"][sel, 2].copy()
+    return FRFRun(case, car.params, car.tyre, rough, 1.0 / float(np.median(np.diff(t))),
+                  zr[sel].copy(), keep, float(np.mean(r["vx"][sel])), float(np.ptp(r["y"])),
+                  build_s, run_s, {"speed_kmh": speed_kmh, "duration_s": duration,
+                                   "timestep_s": timestep, "seed": seed})
+
+
+def case_steers(case: str) -> bool:
+    """Whether the driver steers in an FRF case: a symmetric (in-phase) road needs no
+    steering to run straight."""
+    return case != "in_phase"
+
+
+def compare_frf(run: FRFRun, model, outputs=FRF_OUTPUTS,
+                segment: float = FRF_SEGMENT) -> dict:
+    """FRFChannel per output: MuJoCo's H1 from ``run`` against ``model``'s
+    road_frequency_response at the run's mean speed (module docstring). Any output of the
+    model that the run recorded may be named (``sway`` is the channel ``y``)."""
+    nper = int(round(segment * run.fs))
+    u = run.zr[:, 0]
+    V = run.mean_speed
+    out = {}
     for o in outputs:
-        y = seat["vel"][sel, 2] if o == "seat_acceleration" else r[o][sel]
-        e = spectral.h1(u, y, fs, nper)
+        if o == "seat_acceleration":
+            y = run.channels["seat_velocity"]
+        else:
+            y = run.channels[{"sway": "y"}.get(o, o)]
+        e = spectral.h1(u, y, run.fs, nper)
         h = e.h * (2j * np.pi * e.f) if o == "seat_acceleration" else e.h
         b = (e.f >= FRF_BAND[0]) & (e.f <= FRF_BAND[1])
-        hm = model.road_frequency_response(e.f[b], [o], v_mean, rough)[0]
-        hp = plain.road_frequency_response(e.f[b], [o], v_mean, rough)[0]
-        ch = FRFChannel(e.f[b], h[b], e.coherence[b], hm, e.magnitude_error()[b],
-                        notch_lines(e.f[b], hm))
-        channels[o] = ch
+        hm = model.road_frequency_response(e.f[b], [o], V, run.roughness)[0]
+        out[o] = FRFChannel(e.f[b], h[b], e.coherence[b], hm, e.magnitude_error()[b],
+                            notch_lines(e.f[b], hm))
+    return out
+
+
+def measure_frf(case: str, speed_kmh: float = FRF_SPEED_KMH, duration: float = FRF_DURATION,
+                seed: int = 2, timestep: float = 0.001, segment: float = FRF_SEGMENT,
+                outputs=FRF_OUTPUTS, vehicle="sedan", overrides=None) -> dict:
+    """One FRF case in MuJoCo against the reference model (module docstring). The result
+    holds the figures, the ``channels`` (FRFChannel per output), the ``model``, the
+    ``roughness`` and the ``run`` (FRFRun: to evaluate other models or outputs against the
+    same measurement with :func:`compare_frf`)."""
+    from vehicle.analytic.ride import RideModel
+
+    run = run_frf(case, speed_kmh, duration, seed, timestep, vehicle, overrides)
+    V = run.mean_speed
+    model = reference_model(run.params, run.tyre, V, case_steers(case), OUTPUT_DT,
+                            run.roughness)
+    channels = compare_frf(run, model, outputs, segment)
+    plain = compare_frf(run, RideModel(run.params, run.tyre), outputs, segment)
+    plain_err = {}
+    for o, ch in channels.items():
         ok = (ch.coherence > COHERENCE_MIN) & ~ch.notch
-        plain_err[o] = float(np.max(np.abs(np.abs(ch.h[ok]) / np.abs(hp[ok]) - 1))) \
-            if ok.any() else None
-    return {"case": case, "speed_kmh": speed_kmh, "mean_speed": v_mean, "duration_s": duration,
+        plain_err[o] = float(np.max(np.abs(np.abs(ch.h[ok]) / np.abs(plain[o].h_model[ok])
+                                           - 1))) if ok.any() else None
+    return {"case": case, "speed_kmh": speed_kmh, "mean_speed": V, "duration_s": duration,
             "timestep_s": timestep, "segment_s": segment, "channels": channels,
-            "plain_model_max_magnitude_error": plain_err, "build_s": build_s, "run_s": run_s,
-            "lateral_excursion_m": float(np.ptp(r["y"])), "road_spacing_m": rough.spacing,
+            "plain_model_max_magnitude_error": plain_err, "build_s": run.build_s,
+            "run_s": run.run_s, "lateral_excursion_m": run.lateral_excursion_m,
+            "road_spacing_m": run.roughness.spacing,
             "slip_rms": None if model.slip_rms is None else model.slip_rms.tolist(),
-            "model": model, "roughness": rough}
+            "model": model, "roughness": run.roughness, "run": run}
 
 
 # --------------------------------------------------------------------------- RMS ------
