@@ -26,7 +26,6 @@ measurement: each alone breaks the target.
 """
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from vehicle.studies import ride_study as rs
@@ -87,14 +86,11 @@ def test_anti_phase_road_frequency_response(anti_phase, output):
     ("slip level", {"slip_rms": None})])
 def test_each_lateral_term_is_needed(anti_phase, term, drop):
     """Without any one of them the model misses MuJoCo's anti-phase FRFs by more than the
-    target somewhere (measured 6-22 %, mostly the rear tyre load and travel at 1-2 Hz)."""
-    model, rough, V = anti_phase["model"], anti_phase["roughness"], anti_phase["mean_speed"]
-    other = model.variant(**drop)
-    worst = 0.0
-    for o, ch in anti_phase["channels"].items():
-        hm = other.road_frequency_response(ch.f, [o], V, rough)[0]
-        ok = (ch.coherence > rs.COHERENCE_MIN) & ~rs.notch_lines(ch.f, hm)
-        worst = max(worst, float(np.max(np.abs(np.abs(ch.h[ok] / hm[ok]) - 1))))
+    target somewhere (measured 8-23 % at 60 km/h: gyroscope 9.7 %, aligning 23 %, steering
+    8.2 %, slip level 10.9 %, mostly the rear tyre load and travel at 1-2 Hz)."""
+    other = anti_phase["model"].variant(**drop)
+    chs = rs.compare_frf(anti_phase["run"], other, ANTI_PHASE_OUTPUTS)
+    worst = max(ch.summary()["max_magnitude_error"] for ch in chs.values())
     assert worst > 1.2 * rs.MAG_TOL, term
 
 

@@ -38,8 +38,20 @@ the crossfall's tilted normal acting at the contact point (ground level), the wh
 spin gyroscope, the aligning moments, the sampled driver and the steer servo's lag,
 and the lateral tyre at the road's slip level. Each was found by a MuJoCo experiment
 against the model with and without it (tests/test_ride_random.py's docstring lists
-them); without them MuJoCo's roll was 10 % and its rear tyre load and travel 21-25 %
-below the model at 1.2-1.8 Hz.
+them). Measured at 60 km/h, 300 s per road, worst line over 0.5-6.5 Hz (coherence above
+0.95, notches apart), MuJoCo against the model without them / with them:
+
+    anti-phase    roll -11.4 / -1.8 %, rear tyre load -23.9 / -3.4 %, rear travel
+                  -27.8 / -3.1 %, front tyre load -12.4 / -3.1 %; phase 10.7 / 3.0 deg
+    one track     roll -10.3 / -1.7 %, rear tyre load -14.9 / -3.5 %, rear travel
+                  -14.6 / -3.7 %, front tyre load -11.0 / -2.7 %; phase 5.8 / 1.3 deg
+
+Above 6.5 Hz the lateral terms do not matter (every output within 5 % and 3.2 deg with or
+without them); what is left there (2-4.5 % at 14-20 Hz, the same over the in-phase road)
+is common to all three cases.
+
+:func:`run_frf` makes the MuJoCo run and :func:`compare_frf` sets any model against it,
+so one run serves several models (tests/test_ride_random.py drops each term in turn).
 
 Comfort and road holding (:func:`rms_table`)
 --------------------------------------------
