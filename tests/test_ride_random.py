@@ -26,6 +26,7 @@ measurement: each alone breaks the target.
 """
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from vehicle.studies import ride_study as rs
@@ -92,6 +93,20 @@ def test_each_lateral_term_is_needed(anti_phase, term, drop):
     chs = rs.compare_frf(anti_phase["run"], other, ANTI_PHASE_OUTPUTS)
     worst = max(ch.summary()["max_magnitude_error"] for ch in chs.values())
     assert worst > 1.2 * rs.MAG_TOL, term
+
+
+def test_steer_follows_its_command_as_mujocos_servo(anti_phase):
+    """MuJoCo's recorded steer over its recorded command (the servo's transfer, H1 of each
+    against the road) against the model's, 0.5-3 Hz: within 0.2 % and 0.2 deg. The model's
+    servo carries the front aligning moments and the spin gyroscope's roll-rate moment on
+    the steered corners (without them MuJoCo's ratio is 0.7-1.0 % below the model's)."""
+    chs = rs.compare_frf(anti_phase["run"], anti_phase["model"], ("steer", "steer_command"))
+    s, c = chs["steer"], chs["steer_command"]
+    ok = (s.f <= 3.0) & (s.coherence > rs.COHERENCE_MIN) & (c.coherence > rs.COHERENCE_MIN)
+    r = (s.h / c.h)[ok] / (s.h_model / c.h_model)[ok]
+    assert ok.sum() > 30
+    assert np.max(np.abs(np.abs(r) - 1)) < 2e-3
+    assert np.max(np.abs(np.degrees(np.angle(r)))) < 0.2
 
 
 @pytest.fixture(scope="module")

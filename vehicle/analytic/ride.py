@@ -637,10 +637,11 @@ class RideModel:
         delay (1, with ``driver_sample``) and the steer servo's lag (2, with ``steering_lag``)."""
         return (1 if self.driver_sample > 0 else 0) + (2 if self.steering_lag else 0)
 
-    def _steering_dynamics(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
-        """(E, d), over z = [q (n), q' (n), e (steer_states)]: the steering states'
-        equation e' = E z and the actual front road-wheel angle delta = d . z (module
-        docstring, "Steering")."""
+    def _steering_dynamics(self, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(E, d, cmd), over z = [q (n), q' (n), e (steer_states)]: the steering states'
+        equation e' = E z (without the aligning moments' share, :meth:`_add_steering`),
+        the actual front road-wheel angle delta = d . z and the command the servo
+        receives, cmd . z (module docstring, "Steering")."""
         n, ne = self.n, self.steer_states
         dq, dv = self.driver_steer_terms(speed)
         E = np.zeros((ne, 2 * n + ne))
@@ -659,7 +660,7 @@ class RideModel:
         else:
             cmd[n:2 * n] = dv
         if not self.steering_lag:
-            return E, cmd
+            return E, cmd, cmd
         w, zeta = steering_servo_dynamics(self.params)
         # delta'' = w^2 (cmd - delta) - 2 zeta w delta'
         E[k, 2 * n + k + 1] = 1.0
@@ -668,7 +669,7 @@ class RideModel:
         E[k + 1, 2 * n + k + 1] -= 2.0 * zeta * w
         d = np.zeros(2 * n + ne)
         d[2 * n + k] = 1.0
-        return E, d
+        return E, d, cmd
 
     def _add_steering(self, A: np.ndarray, B: np.ndarray, Minv: np.ndarray,
                       Gf: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
@@ -679,7 +680,7 @@ class RideModel:
             return A, B
         nq, ns = self.nq, A.shape[0]
         V = abs(speed)
-        E, _ = self._steering_dynamics(V)
+        E = self._steering_dynamics(V)[0]
         A2 = np.zeros((ns + ne, ns + ne))
         A2[:ns, :ns] = A
         for j in range(ne):
@@ -690,6 +691,21 @@ class RideModel:
             if CORNER_AXLE[i] == 0:
                 A2[nq:2 * nq] -= damp[i] * np.outer(Minv @ Gf[:, i], vs)
                 A2[2 * nq + i] += vs
+        if self.steering_lag and self.aligning:
+            # the front aligning moments Mz = -t Fy turn the steered corners against the
+            # servo (its yield Mz / kp): delta'' += mean(Mz_fl, Mz_fr) / J
+            F = self.lateral_force_rows(V, ns + ne)
+            front = [i for i in range(4) if CORNER_AXLE[i] == 0]
+            mz = -sum(self.pneumatic_trail[i] * F[i] for i in front) / len(front)
+            A2[ns + ne - 1] += mz / steered_inertia(self.params)
+        if self.steering_lag and self.gyroscopic:
+            # a rolling wheel's spin momentum H_w (along +y) turns with the body's roll rate:
+            # the steer hinge must give it the moment H_w phi' about z (d/dt H = w x H), so
+            # the servo yields by it: delta'' -= H_w phi' / J
+            i = CORNER_AXLE.index(0)
+            h_w = (self.params.axles[0].wheel_spin_inertia * V
+                   / (float(self.tyre.unloaded_radius) - self.static_deflection[i] / 3.0))
+            A2[ns + ne - 1, nq + 2] -= h_w / steered_inertia(self.params)
         return A2, np.vstack([B, np.zeros((ne, B.shape[1]))])
 
     def _expand(self, row: np.ndarray, ns: int) -> np.ndarray:
@@ -732,6 +748,13 @@ class RideModel:
         the steer servo's output with ``steering_lag``)."""
         if self.steer_states:
             return self._expand(self._steering_dynamics(speed)[1], ns)
+        return self._expand(np.concatenate(self.driver_steer_terms(speed)), ns)
+
+    def steer_command_row(self, speed: float, ns: int) -> np.ndarray:
+        """(ns,): the driver's front road-wheel angle command as the steer servo receives
+        it (with ``driver_sample``, its velocity terms one sample old), row . X."""
+        if self.steer_states:
+            return self._expand(self._steering_dynamics(speed)[2], ns)
         return self._expand(np.concatenate(self.driver_steer_terms(speed)), ns)
 
     def driver_steer_terms(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
@@ -1201,32 +1224,37 @@ class RideModel:
 def output_names() -> tuple[str, ...]:
     """The outputs :meth:`RideModel.wheel_frequency_response` knows (the lateral ones need
     the options that have them: ``sway`` and ``fy_c`` ``lateral``, ``yaw`` ``yaw``,
-    ``steer`` ``driver_preview``)."""
+    ``steer`` and ``steer_command`` ``driver_preview``)."""
     return (BODY_OUTPUTS + LATERAL_OUTPUTS
             + tuple(f"{q}_{c}" for q in CORNER_OUTPUTS + ("fy",) for c in CORNERS))
 
 
 BODY_OUTPUTS = ("heave", "pitch", "roll", "heave_acceleration", "pitch_acceleration",
                 "roll_acceleration", "seat_acceleration")
-LATERAL_OUTPUTS = ("sway", "yaw", "steer")
+LATERAL_OUTPUTS = ("sway", "yaw", "steer", "steer_command")
 CORNER_OUTPUTS = ("travel", "fz", "zw")
 
 
 def _lateral_row(model: "RideModel", name: str, ns: int, speed: float) -> np.ndarray:
     """C row (ns,) of a lateral output: ``sway`` y and ``yaw`` psi (coordinates 7, 8),
-    ``steer`` the front road-wheel angle (:meth:`RideModel.steer_row`), ``fy_c`` the
-    lateral tyre force (:meth:`RideModel.lateral_force_rows`)."""
-    need = {"sway": model.lateral, "yaw": model.yaw,
-            "steer": model.driver_preview is not None}.get(name, model.lateral)
+    ``steer`` the front road-wheel angle (:meth:`RideModel.steer_row`), ``steer_command``
+    the driver's command (:meth:`RideModel.steer_command_row`), ``fy_c`` the lateral tyre
+    force (:meth:`RideModel.lateral_force_rows`)."""
+    steers = model.driver_preview is not None
+    need = {"sway": model.lateral, "yaw": model.yaw, "steer": steers,
+            "steer_command": steers}.get(name, model.lateral)
     if not need:
         raise ValueError(f"ride output {name!r} needs the model option that has it "
-                         "(sway, fy_c: lateral; yaw: yaw; steer: driver_preview)")
+                         "(sway, fy_c: lateral; yaw: yaw; steer, steer_command: "
+                         "driver_preview)")
     if name in ("sway", "yaw"):
         row = np.zeros(ns)
         row[7 if name == "sway" else 8] = 1.0
         return row
     if name == "steer":
         return model.steer_row(speed, ns)
+    if name == "steer_command":
+        return model.steer_command_row(speed, ns)
     return model.lateral_force_rows(speed, ns)[CORNERS.index(name.rpartition("_")[2])]
 
 
