@@ -178,9 +178,16 @@ The kernel ramps the command linearly between samples (no further delay) into th
 servo of vehicle.build, force kp (delta_cmd - delta) - kv delta' on the steered corner of
 inertia J about its hinge (:func:`steered_inertia`): :func:`steering_servo_dynamics` gives
 omega^2 = kp / J, 2 zeta omega = kv / J (omega = 787 rad/s, zeta = 3.6 for the sedan: real
-poles at kp / kv = 111 rad/s and kv / J). With ``steering_lag`` the two states delta, delta' follow
-delta'' = omega^2 (delta_cmd - delta) - 2 zeta omega delta', and the front wheels' slip
-velocity takes -V delta (the actual angle) instead of -V delta_cmd. These states sit at the end of the state vector (``steer_states``).
+poles at kp / kv = 111 rad/s and kv / J). With ``steering_lag`` the two states delta,
+delta' follow delta'' = omega^2 (delta_cmd - delta) - 2 zeta omega delta' + (Mz - H_w phi') / J, and the
+front wheels' slip velocity takes -V delta (the actual angle) instead of -V delta_cmd. The
+last term is what the steered corners feel besides the servo: with ``aligning`` the front
+tyres' aligning moments Mz = -t Fy (their mean), with ``gyroscopic`` the moment H_w phi'
+about the steer axis that a wheel of spin momentum H_w = I_w V / r_e needs to turn with
+the body's roll rate (d/dt H = w x H). Each is a yield of the order of 0.5 % of the steer
+at 0.5-3 Hz on the FRF study's anti-phase road; with both, MuJoCo's steer over its
+command matches the model's within 0.15 % and 0.02 deg there (0.7-1.0 % without them).
+These states sit at the end of the state vector (``steer_states``).
 
 Tyre at a slip level (option ``slip_rms``)
 -----------------------------------------
