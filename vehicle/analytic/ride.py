@@ -375,7 +375,7 @@ class RideModel:
                  driver_preview: float | None = None, crossfall: bool = False,
                  gyroscopic: bool = False, aligning: bool = False,
                  steering_lag: bool = False, driver_sample: float = 0.0,
-                 slip_rms=None):
+                 slip_rms=None, camber: bool = False):
         from vehicle.tyres import make_tyre
 
         if bar_law not in BAR_LAWS:
@@ -457,6 +457,16 @@ class RideModel:
         self.pneumatic_trail = np.array([
             float(self.tyre.pneumatic_trail(float(self.static_load[i]), CORNER_SIDE[i]))
             for i in range(4)])
+        if camber and not lateral:
+            raise ValueError("the camber option needs lateral=True")
+        self.camber = camber
+        # camber thrust and moment per radian of the kernel's camber asin(a . n) (a the
+        # upright's y axis, n the road normal) at the static load and zero slip
+        self.camber_stiffness, self.camber_moment = np.zeros(4), np.zeros(4)
+        if camber:
+            for i in range(4):
+                self.camber_stiffness[i], self.camber_moment[i] = camber_gains(
+                    self.tyre, float(self.static_load[i]), CORNER_SIDE[i])
         self.slip_rms = None
         if slip_rms is not None:
             self._linearise_lateral(slip_rms)
@@ -495,7 +505,8 @@ class RideModel:
                 "yaw": self.yaw, "driver_preview": self.driver_preview,
                 "crossfall": self.crossfall, "gyroscopic": self.gyroscopic,
                 "aligning": self.aligning, "steering_lag": self.steering_lag,
-                "driver_sample": self.driver_sample, "slip_rms": self.slip_rms}
+                "driver_sample": self.driver_sample, "slip_rms": self.slip_rms,
+                "camber": self.camber}
         opts.update(changes)
         return RideModel(self.params, self.tyre, **opts)
 
@@ -620,6 +631,19 @@ class RideModel:
         if self.aligning:
             Gf[8, :] -= self.pneumatic_trail
         self.G_force = Gf
+        if self.camber:
+            # camber gamma_i = phi - (zr_l - zr_r) / t under the axle (the wheels tilt with
+            # the body, the normal with the road): thrust c_g gamma at the contact point
+            # (G, no trail) and moment m_g gamma in yaw
+            for i in range(4):
+                j = CORNER_AXLE[i]
+                q = self.camber_stiffness[i] * G[:, i]
+                if self.yaw:
+                    q = q.copy()
+                    q[8] += self.camber_moment[i]
+                self.K[:, 2] -= q
+                self.Bu[:, 2 * j] -= q / self.track[j]
+                self.Bu[:, 2 * j + 1] += q / self.track[j]
 
     def slip_velocity_terms(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
         """(Gq, Gv), each (n, 4): the tyres' lateral slip velocity v_s = Gv^T q' + Gq^T q
@@ -740,8 +764,26 @@ class RideModel:
         return R
 
     def lateral_force_rows(self, speed: float, ns: int) -> np.ndarray:
-        """(4, ns): the lateral tyre forces Fy = F X (ISO-W) over the whole state,
-        Fy = -(C - c_y V) / sigma u_y - (c_y + c_low) v_s (:meth:`state_space`)."""
+        """(4, ns): the lateral tyre forces' state part Fy = F X + D zr (ISO-W) over the
+        whole state: the slip force of :meth:`slip_force_rows` and, with ``camber``, the
+        camber thrust c_g phi (its road part c_g (zr_r - zr_l) / t: :meth:`camber_road_terms`)."""
+        F = self.slip_force_rows(speed, ns)
+        F[:, 2] += self.camber_stiffness
+        return F
+
+    def camber_road_terms(self) -> np.ndarray:
+        """(4, 4): the camber thrust of each wheel (rows) per unit road height under each
+        wheel (columns): -c_g / t on the axle's left wheel, +c_g / t on its right one."""
+        D = np.zeros((4, 4))
+        for i in range(4):
+            j = CORNER_AXLE[i]
+            D[i, 2 * j] = -self.camber_stiffness[i] / self.track[j]
+            D[i, 2 * j + 1] = self.camber_stiffness[i] / self.track[j]
+        return D
+
+    def slip_force_rows(self, speed: float, ns: int) -> np.ndarray:
+        """(4, ns): the lateral tyre forces of the slips, Fy = F X (ISO-W) over the whole
+        state, Fy = -(C - c_y V) / sigma u_y - (c_y + c_low) v_s (:meth:`state_space`)."""
         V = abs(speed)
         damp = self.low_speed_damping(speed) + self.carcass_damping
         F = -damp[:, None] * self.slip_velocity_rows(speed, ns)
@@ -1011,7 +1053,7 @@ class RideModel:
         (relative). Needs ``lateral``."""
         if not self.lateral:
             raise ValueError("linearised_for_road needs lateral=True (the lateral tyre)")
-        outs = [f"fy_{c}" for c in CORNERS]
+        outs = [f"fy_slip_{c}" for c in CORNERS]
         model = self
         sig = np.zeros(4) if self.slip_rms is None else self.slip_rms
         for _ in range(max_iterations):
@@ -1210,7 +1252,8 @@ class RideModel:
         if self.lateral:
             ch["y"] = x[:, 7].copy()
             speed = (meta or {}).get("speed", 0.0)
-            fy = X @ self.lateral_force_rows(speed, X.shape[1]).T
+            fy = X @ self.lateral_force_rows(speed, X.shape[1]).T + zr @ \
+                self.camber_road_terms().T
             if self.driver_preview is not None:
                 ch["steer"] = X @ self.steer_row(speed, X.shape[1])
         for i, c in enumerate(CORNERS):
@@ -1282,6 +1325,11 @@ def _output_rows(model: "RideModel", outputs, A, B, seat,
             C[o, ("heave", "pitch", "roll").index(name)] = 1.0
         elif name in LATERAL_OUTPUTS or (base == "fy" and corner in CORNERS):
             C[o] = _lateral_row(model, name, ns, speed)
+            if base == "fy":
+                d0 = model.camber_road_terms()[CORNERS.index(corner)].copy()
+        elif base == "fy_slip" and corner in CORNERS:
+            _lateral_row(model, "fy_" + corner, ns, speed)          # the option check
+            C[o] = model.slip_force_rows(speed, ns)[CORNERS.index(corner)]
         elif name.endswith("_acceleration"):
             if name == "seat_acceleration":
                 if seat_r is None:
@@ -1420,6 +1468,15 @@ def rms_over_road(model: "RideModel", outputs, speed: float, roughness, seat=Non
             g = g * np.abs(comfort.response(f, weighting[name])) ** 2
         out[name] = float(math.sqrt(max(float(np.trapezoid(g, f)), 0.0)))
     return out
+
+
+def camber_gains(tyre, fz: float, side: int = 1, d_gamma: float = 1e-3) -> tuple[float, float]:
+    """(dFy/dgamma [N/rad], dMz/dgamma [N m/rad]) of ``tyre`` at load ``fz``, zero slip:
+    the camber thrust and moment in the kernel's convention (gamma = asin(a . n), ISO-W
+    forces), by central difference over +-``d_gamma``."""
+    f = [np.atleast_2d(tyre.forces(fz, 0.0, 0.0, g, 20.0, 1.0, side))[0]
+         for g in (d_gamma, -d_gamma)]
+    return (float(f[0][1] - f[1][1]) / (2 * d_gamma), float(f[0][2] - f[1][2]) / (2 * d_gamma))
 
 
 def equivalent_lateral_gains(tyre, fz: float, slip_rms: float, side: int = 1,

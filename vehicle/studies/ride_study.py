@@ -129,7 +129,7 @@ def reference_model(params, tyre, speed: float, steering: bool = True,
                      steering_lag=True, driver_sample=driver_sample)
     model = RideModel(params, tyre, gravity=True, unsprung_inertia=True, lateral=True,
                       yaw=True, longitudinal=True, crossfall=True, gyroscopic=True,
-                      aligning=True, **steer)
+                      aligning=True, camber=True, **steer)
     return model.linearised_for_road(speed, road) if road is not None else model
 
 
