@@ -27,7 +27,7 @@ from vehicle.roughness import Roughness
 
 V = 60 / 3.6
 OUTPUTS = ["heave", "pitch", "roll", "fz_fl", "fz_rr", "travel_fl", "travel_rl"]
-LATERAL = ["sway", "yaw", "steer", "fy_fl", "fy_rr"]
+LATERAL = ["sway", "yaw", "steer", "steer_command", "fy_fl", "fy_rr"]
 CHANNEL = {"sway": "y"}          # the result channel of an output, where it differs
 
 
@@ -38,7 +38,20 @@ def sedan(sedan_tyre):
             "full": RideModel(p, tyre, gravity=True, unsprung_inertia=True, lateral=True,
                               yaw=True, longitudinal=True, crossfall=True,
                               driver_preview=10.0, gyroscopic=True, aligning=True,
-                              steering_lag=True, driver_sample=0.005, slip_rms=0.003)}
+                              steering_lag=True, driver_sample=0.005, slip_rms=0.003),
+            "mf": _magic_formula_model()}
+
+
+def _magic_formula_model():
+    """Every option, on the sedan with its Magic Formula tyre (which has camber thrust)."""
+    from vehicle.params import load_preset
+    from vehicle.tyres import make_tyre
+
+    p = load_preset("sedan", {"tyre.model": "magic_formula"})
+    return RideModel(p, make_tyre(p), gravity=True, unsprung_inertia=True, lateral=True,
+                     yaw=True, longitudinal=True, crossfall=True, driver_preview=10.0,
+                     gyroscopic=True, aligning=True, steering_lag=True, driver_sample=0.005,
+                     slip_rms=0.003, camber=True)
 
 
 def _fit(t, y, w):
@@ -48,7 +61,7 @@ def _fit(t, y, w):
     return complex(c, -s)
 
 
-@pytest.mark.parametrize("name", ["plain", "full"])
+@pytest.mark.parametrize("name", ["plain", "full", "mf"])
 @pytest.mark.parametrize("f", [0.8, 1.5, 11.0])
 def test_frequency_response_is_the_steady_state_of_the_state_equation(sedan, name, f):
     """A sine under the front-left wheel only: the steady response of the integrated
@@ -64,7 +77,7 @@ def test_frequency_response_is_the_steady_state_of_the_state_equation(sedan, nam
     u[:, 8] = u[:, 0]                        # paper law's rb: unused with the relative law
     X = model.integrate(t, u, speed=V)
     r = model.result(t, X, u, V * t, meta={"speed": V})
-    outputs = OUTPUTS + (LATERAL if name == "full" else [])
+    outputs = OUTPUTS + (LATERAL if name != "plain" else [])
     H = model.wheel_frequency_response([f], outputs, V)[:, 0, 0]
     last = t >= t[-1] - 10 / f                # the last ten periods (transients gone)
     for o, h in zip(outputs, H):
@@ -144,6 +157,8 @@ def test_options_are_checked(sedan_tyre):
         RideModel(p, tyre, yaw=True)
     with pytest.raises(ValueError, match="crossfall option needs lateral"):
         RideModel(p, tyre, crossfall=True)
+    with pytest.raises(ValueError, match="camber option needs lateral"):
+        RideModel(p, tyre, camber=True)
     with pytest.raises(ValueError, match="driver_preview"):
         RideModel(p, tyre, lateral=True, driver_preview=10.0)
     with pytest.raises(ValueError, match="speed > 0"):
@@ -210,6 +225,32 @@ def test_crossfall_normal_and_tyre_forces_cancel_in_roll(sedan_tyre):
         centre.Bu[2, 2 * j + 1] -= k
     wrong = centre.road_frequency_response(f, ["roll"], V, rough)[0, 0]
     assert 1.04 < abs(wrong) / abs(ref) < 1.06
+
+
+def test_camber_thrust_of_the_tyres(sedan_tyre):
+    """camber_gains in the kernel's camber convention (asin(a . n), a the upright's y
+    axis: a wheel leaning to the right has gamma > 0 on either side): the Magic Formula
+    tyre pushes towards the lean (Fy < 0, the same on both sides), linear to 2 % up to 0.02
+    rad; the Fiala and linear tyres have no camber terms (docs/fiala.md), so the option
+    changes nothing on the Fiala sedan."""
+    from vehicle.analytic.ride import camber_gains
+    from vehicle.params import load_preset
+    from vehicle.tyres import make_tyre
+
+    p, tyre = sedan_tyre
+    mf = make_tyre(load_preset("sedan", {"tyre.model": "magic_formula"}))
+    fz = 3000.0
+    for side in (1, -1):
+        c, m = camber_gains(mf, fz, side)
+        assert c < -1e3, side
+        f0, f1 = (np.atleast_2d(mf.forces(fz, 0.0, 0.0, g, 20.0, 1.0, side))[0, 1]
+                  for g in (0.0, 0.02))
+        assert f1 - f0 == pytest.approx(0.02 * c, rel=0.02)
+    assert camber_gains(mf, fz, 1) == pytest.approx(camber_gains(mf, fz, -1), rel=1e-9)
+    assert camber_gains(tyre, fz) == (0.0, 0.0)
+    on = RideModel(p, tyre, lateral=True, yaw=True, camber=True)
+    off = RideModel(p, tyre, lateral=True, yaw=True)
+    assert np.array_equal(on.K, off.K) and np.array_equal(on.Bu, off.Bu)
 
 
 def test_aligning_moment_acts_behind_the_contact_point(sedan_tyre):

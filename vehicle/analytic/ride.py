@@ -133,6 +133,17 @@ MuJoCo car has besides (test_ride_crosscheck and test_ride_frf measure their siz
 * ``slip_rms`` (with ``lateral``; section "Tyre at a slip level"): the lateral tyre's
   cornering stiffness and trail at a given r.m.s. slip instead of at zero slip.
 
+* ``camber`` (with ``lateral``): the wheels tilt with the body (their slides are fixed to
+  it) and the road normal with the crossfall, so each wheel runs at the camber
+  gamma_i = phi - (zr_l - zr_r) / t of vehicle.contact's asin(a . n); the tyre's camber
+  thrust dFy/dgamma and moment dMz/dgamma at the static load and zero slip
+  (:func:`camber_gains`) act at the contact point (sway, roll lever h, yaw x_i; the
+  moment in yaw), at once (the kernel passes camber to the tyre without relaxation). The
+  Fiala and linear tyres have none; the sedan's Magic Formula tyre has -2340 N/rad at
+  2.9 kN, 4 % of its cornering stiffness but 10-50 % of its lateral force over the
+  anti-phase road at 0.5-4 Hz: without it that car's rear tyre load misses MuJoCo's by
+  21 % and 18 deg at 2.2 Hz, with it by 4.4 % and 3.2 deg.
+
 * ``longitudinal``: the car's forward motion X, the four wheel spins phi_i and, per wheel,
   the longitudinal tyre deflection of vehicle.contact's transient slip, with the driver's
   PI speed control (``speed_gains`` = (kp, ki) of vehicle.drivers.SpeedPI), linearised
@@ -219,8 +230,9 @@ rb = zr_l - zr_r linearised); outputs ``heave``, ``pitch``, ``roll``, their
 z - x_s theta + y_s phi differentiated twice), and per corner ``travel_c``, ``fz_c``
 (dynamic tyre load kt (zr - zw) + ct (zr' - zw')), ``zw_c``; with the lateral options
 also ``sway`` (y), ``yaw`` (psi), ``steer`` (the front road-wheel angle: the driver's, or
-the steer servo's with ``steering_lag``) and per corner ``fy_c`` (lateral tyre force, ISO-W: the
-kernel's sign). A road of two tracks
+the steer servo's with ``steering_lag``), ``steer_command`` (the command the servo
+receives) and per corner ``fy_c`` (lateral tyre force, ISO-W: the kernel's sign; with
+``camber`` its camber thrust included). A road of two tracks
 (vehicle.roughness) reaches wheel i as w_L(y_i) z_L + w_R(y_i) z_R delayed by
 (a - x_i) / V (:func:`track_frequency_response`); a one-input road (in-phase, anti-phase,
 or one track) per unit height under a reference wheel (:func:`road_frequency_response`).
@@ -286,7 +298,7 @@ state equation exactly for inputs linear between samples (first-order hold, matr
 exponential). The output channels are those of vehicle.results, in the project's signs:
 time, x, heave, pitch, roll, pitch_rate, roll_rate, travel_c, fz_c (static load plus the
 tyre's spring and damper forces), deflection_c (static plus change), and with ``lateral``
-y (sway) and fy_c; also zw_c, zr_c (wheel and road heights). roll_rate and pitch_rate are
+y (sway), fy_c, steer and steer_command (with ``driver_preview``); also zw_c, zr_c (wheel and road heights). roll_rate and pitch_rate are
 phi' and theta' (equal to the body-axis rates to first order).
 """
 from __future__ import annotations
@@ -1256,6 +1268,7 @@ class RideModel:
                 self.camber_road_terms().T
             if self.driver_preview is not None:
                 ch["steer"] = X @ self.steer_row(speed, X.shape[1])
+                ch["steer_command"] = X @ self.steer_command_row(speed, X.shape[1])
         for i, c in enumerate(CORNERS):
             ch[f"travel_{c}"] = s[:, i].copy()
             ch[f"fz_{c}"] = fz[:, i].copy()
