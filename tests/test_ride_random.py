@@ -22,7 +22,11 @@ level (MuJoCo's FRF moves with the amplitude as the statistically linearised mod
 Also checked: the cornering stiffness doubled (MuJoCo's rear load +250 % at 1.75 Hz, the
 model's +262 %) and 40 and 90 km/h (within 5.7 % and 4.1 deg, the worst at the ends of the
 band). test_each_lateral_term_is_needed drops each in turn from the model against the same
-measurement: each alone breaks the target.
+measurement: each alone breaks the target. The steer servo yields under the front aligning
+moments and the spin gyroscope's roll-rate moment (MuJoCo's steer over its command then
+matches the model's to 0.15 %). With a tyre that has camber thrust (the sedan's Magic
+Formula file) the wheels' camber with the body's roll relative to the road is needed too
+(rear tyre load 21 % / 18 deg without it).
 """
 from __future__ import annotations
 
@@ -107,6 +111,29 @@ def test_steer_follows_its_command_as_mujocos_servo(anti_phase):
     assert ok.sum() > 30
     assert np.max(np.abs(np.abs(r) - 1)) < 2e-3
     assert np.max(np.abs(np.degrees(np.angle(r)))) < 0.2
+
+
+@pytest.fixture(scope="module")
+def magic_formula_anti_phase():
+    return rs.measure_frf("anti_phase", duration=150.0, outputs=ANTI_PHASE_OUTPUTS,
+                          overrides={"tyre.model": "magic_formula"})
+
+
+def test_camber_thrust_with_the_magic_formula_tyre(magic_formula_anti_phase):
+    """The sedan on its Magic Formula tyre (camber thrust -2340 N/rad, which the Fiala tyre
+    lacks) over the anti-phase road, 150 s: the reference model (camber included) within
+    7 % and 5 deg on every output (measured 5.4 % and 4.0 deg: the rest sits at 0.6-0.9 Hz,
+    the path-following driver's lightly damped sway mode, and in the shorter run's random
+    error); the model without the camber terms misses by more than 15 % and 12 deg
+    (measured 20.8 % and 18.6 deg, the rear tyre load at 2.2 Hz)."""
+    res = magic_formula_anti_phase
+    worst = [(s["max_magnitude_error"], s["max_phase_error_deg"])
+             for s in (ch.summary() for ch in res["channels"].values())]
+    assert max(m for m, _ in worst) < 0.07 and max(p for _, p in worst) < 5.0, worst
+    chs = rs.compare_frf(res["run"], res["model"].variant(camber=False), ANTI_PHASE_OUTPUTS)
+    off = [ch.summary() for ch in chs.values()]
+    assert max(s["max_magnitude_error"] for s in off) > 0.15
+    assert max(s["max_phase_error_deg"] for s in off) > 12.0
 
 
 @pytest.fixture(scope="module")

@@ -693,11 +693,17 @@ class RideModel:
         k = 0
         if self.driver_sample > 0:
             # dv . q' one sample T old, first-order Pade: w' = (2 / T)(dv . q' - w),
-            # delayed = 2 w - dv . q'
+            # delayed = 2 w - dv . q'. The course's -V psi / V = -psi is also one sample
+            # old while the heading it cancels is predicted: the command has
+            # -g (psi(t) - psi(t - T)) = -g T psi' at t - T / 2, half delayed, half not
             T = self.driver_sample
+            g_t = -dq[7] * self.driver_preview * T           # the follower's gain g, times T
+            dv = dv.copy()
+            dv[8] -= g_t / 2.0
             E[0, n:2 * n] = 2.0 / T * dv
             E[0, 2 * n] = -2.0 / T
             cmd[n:2 * n] = -dv
+            cmd[n + 8] -= g_t / 2.0
             cmd[2 * n] = 2.0
             k = 1
         else:
