@@ -91,8 +91,8 @@ def test_anti_phase_road_frequency_response(anti_phase, output):
     ("slip level", {"slip_rms": None})])
 def test_each_lateral_term_is_needed(anti_phase, term, drop):
     """Without any one of them the model misses MuJoCo's anti-phase FRFs by more than the
-    target somewhere (measured 8-23 % at 60 km/h: gyroscope 9.7 %, aligning 23 %, steering
-    8.2 %, slip level 10.9 %, mostly the rear tyre load and travel at 1-2 Hz)."""
+    target somewhere (measured 8-24 % at 60 km/h: gyroscope 9.7 %, aligning 23.6 %, steering
+    8.2 %, slip level 10.1 %, mostly the rear tyre load and travel at 1-2 Hz)."""
     other = anti_phase["model"].variant(**drop)
     chs = rs.compare_frf(anti_phase["run"], other, ANTI_PHASE_OUTPUTS)
     worst = max(ch.summary()["max_magnitude_error"] for ch in chs.values())
@@ -122,14 +122,14 @@ def magic_formula_anti_phase():
 def test_camber_thrust_with_the_magic_formula_tyre(magic_formula_anti_phase):
     """The sedan on its Magic Formula tyre (camber thrust -2340 N/rad, which the Fiala tyre
     lacks) over the anti-phase road, 150 s: the reference model (camber included) within
-    7 % and 5 deg on every output (measured 5.4 % and 4.0 deg: the rest sits at 0.6-0.9 Hz,
-    the path-following driver's lightly damped sway mode, and in the shorter run's random
-    error); the model without the camber terms misses by more than 15 % and 12 deg
-    (measured 20.8 % and 18.6 deg, the rear tyre load at 2.2 Hz)."""
+    6.5 % and 5 deg on every output (measured 5.0 % and 3.4 deg; the 300 s run: 4.5 %; the
+    margin is the shorter run's random error, 1-2 % at 0.6-1 Hz); the model without the
+    camber terms misses by more than 15 % and 12 deg (measured 20.5 % and 18.1 deg, the rear
+    tyre load at 2.2 Hz)."""
     res = magic_formula_anti_phase
     worst = [(s["max_magnitude_error"], s["max_phase_error_deg"])
              for s in (ch.summary() for ch in res["channels"].values())]
-    assert max(m for m, _ in worst) < 0.07 and max(p for _, p in worst) < 5.0, worst
+    assert max(m for m, _ in worst) < 0.065 and max(p for _, p in worst) < 5.0, worst
     chs = rs.compare_frf(res["run"], res["model"].variant(camber=False), ANTI_PHASE_OUTPUTS)
     off = [ch.summary() for ch in chs.values()]
     assert max(s["max_magnitude_error"] for s in off) > 0.15

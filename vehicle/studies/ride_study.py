@@ -39,16 +39,23 @@ spin gyroscope, the aligning moments, the sampled driver and the steer servo's l
 and the lateral tyre at the road's slip level. Each was found by a MuJoCo experiment
 against the model with and without it (tests/test_ride_random.py's docstring lists
 them). Measured at 60 km/h, 300 s per road, worst line over 0.5-6.5 Hz (coherence above
-0.95, notches apart), MuJoCo against the model without them / with them:
+0.95, notches apart), MuJoCo against the model without them (main before this work: no
+servo, gyroscope, aligning moments or slip level, crossfall through the wheel centre) /
+with them:
 
-    anti-phase    roll -11.4 / -1.8 %, rear tyre load -23.9 / -3.4 %, rear travel
-                  -27.8 / -3.1 %, front tyre load -12.4 / -3.1 %; phase 10.7 / 3.0 deg
-    one track     roll -10.3 / -1.7 %, rear tyre load -14.9 / -3.5 %, rear travel
-                  -14.6 / -3.7 %, front tyre load -11.0 / -2.7 %; phase 5.8 / 1.3 deg
+    anti-phase    roll -11.4 / -1.6 %, rear tyre load -23.9 / -2.7 %, rear travel
+                  -27.8 / +3.2 %, front tyre load -12.4 / -2.7 %; phase 10.7 / 2.3 deg
+    one track     roll -10.3 / -1.6 %, rear tyre load -14.9 / -2.5 %, rear travel
+                  -14.6 / -2.8 %, front tyre load -11.0 / -2.3 %; phase 5.8 / 1.5 deg
 
 Above 6.5 Hz the lateral terms do not matter (every output within 5 % and 3.2 deg with or
 without them); what is left there (2-4.5 % at 14-20 Hz, the same over the in-phase road)
-is common to all three cases.
+is common to all three cases. Also measured over the anti-phase road (worst output
+below 6.5 Hz): the sedan at 40 km/h 4.7 %, at 90 km/h 4.3 %; the van 5.2 %; the sedan on
+its Magic Formula tyre 4.5 % (21 % without the camber terms). The model with the sedan's
+measured steer as its input gives MuJoCo's yaw, sway and roll within 1 % at 0.5-3 Hz;
+what the closed loop adds near the driver-vehicle sway mode (0.5-0.65 Hz, damping ratio
+0.2-0.5) is the rest.
 
 :func:`run_frf` makes the MuJoCo run and :func:`compare_frf` sets any model against it,
 so one run serves several models (tests/test_ride_random.py drops each term in turn).
