@@ -318,6 +318,53 @@ def test_steering_lag_is_the_mujoco_cars_steer_servo(sedan_tyre):
     assert kv / kp == pytest.approx(9e-3, rel=0.02)
 
 
+def test_linearised_driver_is_the_path_follower(sedan_tyre):
+    """vehicle.drivers.PathFollower itself (pure pursuit on the line y = 0, its default
+    preview max(5 m, 0.6 s V)), given a small constant-velocity perturbation observed one
+    sample T before the command's instant, against the model's command row (steer_command)
+    at that instant with the Pade state settled: within 0.5 % of the command. Its course
+    term -V psi / V is one sample old (the model's -g T psi'): leaving that out misses a
+    yaw rate's command by 6 %."""
+    from vehicle.drivers import PathFollower, Polyline
+
+    p, tyre = sedan_tyre
+    D, T = max(5.0, 0.6 * V), 0.005
+    m = RideModel(p, tyre, lateral=True, yaw=True, driver_preview=D, steering_lag=True,
+                  driver_sample=T)
+    A, _ = m.state_space(V)
+    ns, n = A.shape[0], m.n
+    row = m.steer_command_row(V, ns)
+    dq, dv = m.driver_steer_terms(V)
+    g_t = -dq[7] * D * T
+    m_tot = p.sprung_mass + float(np.sum(m.mu))
+    zc = m.wheel_centre_height - p.cg_height
+    rng = np.random.default_rng(3)
+    for k in range(5):
+        q, v = np.zeros(n), np.zeros(n)
+        if k:
+            q[7], q[8] = rng.normal(0, 0.02), rng.normal(0, 2e-3)
+            v[7], v[2] = rng.normal(0, 0.05), rng.normal(0, 0.02)
+        v[8] = rng.normal(0, 0.01)
+        # what the follower observes at t: the sprung CG's position and heading, the whole
+        # car's velocity in the heading frame (vehicle.simulate._observations)
+        vy_cg = v[7] - float(np.sum(m.mu * zc)) / m_tot * v[2] \
+            + float(np.sum(m.mu * m.x)) / m_tot * v[8]
+        c, s_ = math.cos(q[8]), math.sin(q[8])
+        obs = {"t": 0.0, "x": 0.0, "y": q[7], "yaw": q[8], "yaw_rate": v[8],
+               "vx": c * V + s_ * vy_cg, "vy": -s_ * V + c * vy_cg}
+        follower = PathFollower.for_vehicle(p, Polyline([-10.0, 1e6], [0.0, 0.0]), tyre)
+        got = follower.steer(T, obs)
+        X = np.zeros(ns)
+        X[:n] = q + T * v                       # the positions at the command's instant
+        X[m.nq:m.nq + n] = v
+        w_dv = dv.copy()
+        w_dv[8] -= g_t / 2
+        X[ns - m.steer_states] = w_dv @ v       # the Pade state settled
+        assert row @ X == pytest.approx(got, rel=5e-3)
+        if not k:       # a yaw rate alone: the one-sample-old course term is 6 % of it
+            assert abs(dq @ X[:n] + dv @ v - got) > 0.04 * abs(got)
+
+
 @pytest.mark.parametrize("sigma", [0.004, 0.02])
 def test_equivalent_lateral_gains_against_the_fiala_closed_form(sedan_tyre, sigma):
     """Gaussian statistical linearisation of the Fiala curves in their sliding-free range

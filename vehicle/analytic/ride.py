@@ -185,6 +185,11 @@ vehicle.drivers.PathFollower computes at each output sample t_k for t_k+1 with t
 positions extrapolated there, i.e. its velocity terms are one sample T old: with
 ``driver_sample`` = T, dv . q' is delayed by the first-order Pade approximant
 (1 - sT/2)/(1 + sT/2) (one state w, w' = (2/T)(dv . q' - w), delayed = 2w - dv . q').
+The follower's course is its predicted heading plus the slip angle of its observed
+velocity, vy / V, whose -V psi part is one sample old too: psi(t + T) - psi(t) is left,
+-g T psi' at t - T/2 in the command, half of it in the delayed terms and half not (6 %
+of the yaw-rate term on the sedan at 60 km/h; without it the driver-vehicle sway mode at
+0.6 Hz is too lightly damped and the van's rear travel misses MuJoCo's by 7.4 %).
 The kernel ramps the command linearly between samples (no further delay) into the steer
 servo of vehicle.build, force kp (delta_cmd - delta) - kv delta' on the steered corner of
 inertia J about its hinge (:func:`steered_inertia`): :func:`steering_servo_dynamics` gives
