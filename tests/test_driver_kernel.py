@@ -76,8 +76,6 @@ PROFILES = [
     D.Table([0.0, 0.5, 1.2, 2.0], [0.0, 0.02, -0.03, 0.01]),
     D.Scaled(D.Sine(1.0, 0.8), 0.03, 0.001),
     D.Scaled(D.Scaled(D.Ramp(1.0, 0.1), 0.5, 0.01), 2.0, -0.002),
-    D.Sum([D.Sine(0.02, 0.5), D.Scaled(D.Step(0.01, 1.0), 1.5, 0.0), D.Constant(0.003)]),
-    D.Scaled(D.Sum([D.Ramp(0.01), D.Table([0.0, 3.0], [0.0, 0.1])]), 0.7, 0.02),
 ]
 
 
@@ -121,5 +119,5 @@ def test_user_classes_are_left_to_python():
 
     assert K.encode(D.Driver(D.Steering(MyProfile())), MASS, RADIUS) is None
     assert K.encode(D.Driver(MySteering(D.Constant(0.0))), MASS, RADIUS) is None
-    assert K.encode(D.Driver(D.Steering(D.Sum([D.Sum([D.Constant(1.0)])]))), MASS,
+    assert K.encode(D.Driver(D.Steering(D.Scaled(MyProfile(), 2.0, 0.0))), MASS,
                     RADIUS) is None

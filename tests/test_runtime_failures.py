@@ -64,7 +64,10 @@ def test_ctrl_c_during_a_run_is_one_line_and_leaves_nothing(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "vehicle.cli", "run", "iso4138_r40_left",
                              "--out", str(out)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=env)
-    time.sleep(10.0)  # imported, the scenario loaded, the model built, stepping
+    # imported, the scenario loaded, the model built, stepping: 30 s leaves room for a loaded
+    # machine (a signal during the imports is not the CLI's to handle) and is far from the
+    # run's end (minutes with the plain-Python kernels)
+    time.sleep(30.0)
     proc.send_signal(signal.SIGINT)
     code = proc.wait(timeout=60)
     err = proc.stderr.read().strip()

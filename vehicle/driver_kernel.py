@@ -4,7 +4,7 @@ Signs and units: vehicle.drivers (its objects are the reference; this module com
 same commands without Python in the loop).
 
 A driver made only of the shipped pieces -- profiles (Constant, Step, Ramp, Sine,
-SineWithDwell, Table, Sum, Scaled), Steering, PathFollower on a Polyline or a Circle,
+SineWithDwell, Table, Scaled), Steering, PathFollower on a Polyline or a Circle,
 SpeedPI, OpenLoopTorque, Release -- is encoded by :func:`encode` into one float table
 (its parameters; paths and tables inline) and one float state row (its integrators, rate
 limits, path hint). :func:`driver_command` evaluates it for one car exactly as
@@ -14,7 +14,7 @@ a shipped one) is not encodable: :func:`encode` returns None and the simulation 
 Python object instead.
 
 Profiles are encoded as linear combinations ``offset + sum_i gain_i leaf_i(t)`` of their leaves
-(Sum and Scaled nest linearly), each leaf a row ``(kind, gain, a, b, c, d)``.
+(Scaled nests linearly), each leaf a row ``(kind, gain, a, b, c, d)``.
 
 Table layout (offsets relative to the car's base ``b``)::
 
@@ -106,16 +106,12 @@ def _encode_term(w: _Writer, profile) -> int:
 
 
 def _encode_profile(w: _Writer, profile) -> int:
-    """A profile: [n_terms, is_sum, n_outer, (g, o) * n_outer, term offsets...]; a Sum of
-    terms inside Scaled wrappers, or one term. Evaluated with Python's own operations."""
-    inner, outer = _chain(profile)
-    if type(inner) is D.Sum:
-        terms = [_encode_term(w, p) for p in inner.parts]
-        is_sum = 1.0
-    else:
-        terms = [_encode_term(w, profile)]
-        outer = []
-        is_sum = 0.0
+    """A profile: [n_terms, is_sum, n_outer, (g, o) * n_outer, term offsets...]: one term
+    (a leaf inside Scaled wrappers; the layout keeps room for sums of terms). Evaluated with
+    Python's own operations."""
+    terms = [_encode_term(w, profile)]
+    outer = []
+    is_sum = 0.0
     return w.put([len(terms), is_sum, len(outer)] + [v for pr in outer for v in pr] + terms)
 
 

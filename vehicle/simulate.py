@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 import time as _time
 from dataclasses import dataclass
@@ -34,7 +35,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from vehicle import callbacks, names
+from vehicle import callbacks, driver_kernel, names
 from vehicle.build import CarSpec, build_scene, compile_scene
 from vehicle.contact import (CO_DEFL, CO_MY, DG_FLAG, DG_INDEX, DG_LIMIT, DG_QUANTITY,
                              DG_TIME, DG_VALUE,
@@ -42,8 +43,11 @@ from vehicle.contact import (CO_DEFL, CO_MY, DG_FLAG, DG_INDEX, DG_LIMIT, DG_QUA
                              OUT_COLUMNS, Q_BODY_RATE, Q_BODY_SPEED, Q_JOINT_RATE, QUANTITIES,
                              STEER_MAP_IDENTITY, WP_CKAPPA, WP_KLIN, TyrePipeline,
                              WheelBinding)
+from vehicle.contact import run
+from vehicle.contact.layout import NRB
 from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, GRAVITY
 from vehicle.derived import derive, drive_split
+from vehicle.driver_kernel import driver_command
 from vehicle.drivers import Driver
 from vehicle.limits import check_run
 from vehicle.params import VehicleParams, load_preset
@@ -52,6 +56,8 @@ from vehicle.road import Road
 from vehicle.tyres import make_tyre
 
 FRONT = [i for i, axle in enumerate(CORNER_AXLE) if axle == 0]   # the steered corners
+#: the observation's fields in vehicle.driver_kernel.driver_command's argument order
+_OBS = ("t", "x", "y", "yaw", "vx", "vy", "yaw_rate", "road_load_torque")
 _STABILITY: dict = {}   # stability analyses by car, timestep and grade (Simulation.stability)
 _BAD_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
                  mujoco.mjtWarning.mjWARN_BADQVEL)
@@ -448,34 +454,124 @@ class Simulation:
         out_dt = k_steps * dt
         n = int(round(duration / out_dt)) + 1
         nw = len(self.wheels)
-        rec = {"t": np.empty(n), "out": np.empty((n, nw, NOUT)), "qpos": np.empty((n, m.nq)),
-               "qvel": np.empty((n, m.nv)), "act": np.empty((n, m.na)),
-               "cg": np.empty((n, self.n_cars, 3)), "cgvel": np.empty((n, self.n_cars, 3)),
-               "cmd": np.empty((n, self.n_cars, 3)), "record_states": record_states,
-               "out_dt": out_dt}
-        rec_t, rec_out, rec_qpos, rec_qvel = rec["t"], rec["out"], rec["qpos"], rec["qvel"]
-        rec_act, rec_cg, rec_cgvel, rec_cmd = rec["act"], rec["cg"], rec["cgvel"], rec["cmd"]
-        roots = np.array([ci.root for ci in self._index])
         for k, drv in enumerate(drivers):
             drv.reset(self._index[k].mass, self._index[k].tyre.unloaded_radius)
+        encoded = self._encoded(drivers)
         pipe = self.pipeline
         t_start = d.time
-        rec["t_start"] = t_start
         # the state may have been set by hand since reset (a pose on a slope, say)
         self._forward()
         obs = self._observations()
-        cmd_prev = np.array([drv.command(t_start, o) for drv, o in zip(drivers, obs)], float)
+        if encoded is None:
+            cmd_prev = np.array([drv.command(t_start, o) for drv, o in zip(drivers, obs)],
+                                float)
+        else:
+            cmd_prev = np.array([driver_command(tab, st, t_start, *(o[f] for f in _OBS))
+                                 for (tab, st), o in zip(encoded, obs)], float)
         if getattr(self, "_fresh", False):
             self._settle_slips(cmd_prev)
         self._fresh = False
         pipe.set_command(t_start, t_start + out_dt, *np.repeat(cmd_prev.T, 2, axis=0))
+        pipe.diag[:] = 0.0
+        wall0 = _time.perf_counter()
+        meta = {"record_states": record_states, "out_dt": out_dt, "t_start": t_start}
+        if encoded is None:
+            rec = self._run_python(drivers, n, k_steps, out_dt, t_start, cmd_prev, meta)
+        else:
+            rec = self._run_compiled(encoded, n, k_steps, out_dt, t_start, meta)
+        rec_t, rec_out, rec_qvel = rec["t"], rec["out"], rec["qvel"]
+        wall = _time.perf_counter() - wall0
+        finite = np.isfinite(rec_qvel).all(axis=1) & np.isfinite(rec_out).all(axis=(1, 2))
+        if not finite.all():
+            bad = int(np.argmax(~finite))
+            raise self._diverged("non-finite state or tyre force", float(rec_t[bad]), rec,
+                                 bad - 1)
+        warnings = {mujoco.mjtWarning(i).name: int(d.warning[i].number)
+                    for i in range(len(d.warning)) if d.warning[i].number}
+        results = self._results(rec, n, wall, warnings)
+        for r, v in zip(results, validity):
+            r.meta["stability"] = stability_info
+            r.meta["contact_validity"] = v
+        return results[0] if self.n_cars == 1 else results
+
+    def _encoded(self, drivers) -> list | None:
+        """Each car's driver as compiled tables (vehicle.driver_kernel.encode), or None when
+        one of them is Python only (a user's own class), the integrator evaluates the callback
+        more than once per step (RK4), or VEHICLE_PYTHON_DRIVERS=1 asks for the Python loop."""
+        if os.environ.get("VEHICLE_PYTHON_DRIVERS", "0") == "1" or \
+                self.model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
+            return None
+        encoded = [driver_kernel.encode(drv, ci.mass, ci.tyre.unloaded_radius)
+                   for drv, ci in zip(drivers, self._index)]
+        return None if any(e is None for e in encoded) else encoded
+
+    def _check_clock(self, expected: float, tol: float) -> bool:
+        """False when MuJoCo has reset the data (its time is not where the steps put it)."""
+        return abs(self.data.time - expected) <= tol
+
+    def _reset_reason(self) -> str:
+        bad = {mujoco.mjtWarning(w).name: int(self.data.warning[w].number)
+               for w in _BAD_WARNINGS}
+        return f"MuJoCo reset the data ({bad})"
+
+    def _run_compiled(self, encoded, n, k_steps, out_dt, t_start, meta) -> dict:
+        """The run with the drivers and the sampling inside the step kernel
+        (vehicle.contact.run): ``mj_step`` in chunks of about 0.25 s, then the last sample's
+        ``mj_step1``, as the Python loop ends."""
+        m, d, pipe = self.model, self.data, self.pipeline
+        dt = m.opt.timestep
+        tol = 0.25 * dt
+        cars = [{"chassis": ci.chassis, "root": ci.root, "mass": ci.mass,
+                 "radius": ci.tyre.unloaded_radius} for ci in self._index]
+        nw = len(self.wheels)
+        pipe._mbuf = run.run_buffer(cars, encoded, n, t_start, out_dt, tol, nw, m.nq, m.nv,
+                                    m.na)
+        total = (n - 1) * k_steps
+        chunk = max(1, int(round(0.25 / out_dt))) * k_steps
+        done, failure = 0, None
+        try:
+            with callbacks.installed(d, pipe):
+                while done < total and failure is None:
+                    step = min(chunk, total - done)
+                    mujoco.mj_step(m, d, nstep=step)
+                    done += step
+                    if pipe.diag[DG_FLAG] != 0.0:
+                        failure = "flag"
+                    elif not self._check_clock(t_start + done * dt, tol):
+                        failure = "reset"
+                if failure is None:
+                    mujoco.mj_step1(m, d)
+                    if pipe.diag[DG_FLAG] != 0.0:
+                        failure = "flag"
+            mbuf = pipe._mbuf
+        finally:
+            pipe._mbuf = np.zeros(NRB)
+        rec = run.records(mbuf, self.n_cars, nw, m.nq, m.nv, m.na)
+        rec.update(meta)
+        s = run.samples_taken(mbuf)
+        if failure == "flag":
+            raise self._implausible(rec, s)
+        if failure == "reset" or s != n:
+            raise self._diverged(self._reset_reason(), t_start + s * out_dt, rec, s - 1)
+        return rec
+
+    def _run_python(self, drivers, n, k_steps, out_dt, t_start, cmd_prev, meta) -> dict:
+        """The run with Python drivers: the state sampled and the drivers called every
+        ``out_dt`` between ``mj_step1`` and ``mj_step2``."""
+        m, d, pipe = self.model, self.data, self.pipeline
+        nw = len(self.wheels)
+        rec = {"t": np.empty(n), "out": np.empty((n, nw, NOUT)), "qpos": np.empty((n, m.nq)),
+               "qvel": np.empty((n, m.nv)), "act": np.empty((n, m.na)),
+               "cg": np.empty((n, self.n_cars, 3)), "cgvel": np.empty((n, self.n_cars, 3)),
+               "cmd": np.empty((n, self.n_cars, 3)), **meta}
+        rec_t, rec_out, rec_qpos, rec_qvel = rec["t"], rec["out"], rec["qpos"], rec["qvel"]
+        rec_act, rec_cg, rec_cgvel, rec_cmd = rec["act"], rec["cg"], rec["cgvel"], rec["cmd"]
+        roots = np.array([ci.root for ci in self._index])
         cmd_tab = pipe.cmd
         diag = pipe.diag
-        diag[:] = 0.0
-        wall0 = _time.perf_counter()
         # MuJoCo resets the data (time back to 0) when the state goes bad, so a sample whose
         # time is not where the clock says it must be is the sign of divergence.
-        tol = 0.25 * dt
+        tol = 0.25 * m.opt.timestep
         with callbacks.installed(d, pipe):
             for s in range(n):
                 if s > 0 and k_steps > 1:
@@ -483,11 +579,9 @@ class Simulation:
                 mujoco.mj_step1(m, d)
                 if diag[DG_FLAG] != 0.0:
                     raise self._implausible(rec, s)
-                if abs(d.time - (t_start + s * out_dt)) > tol:
-                    bad = {mujoco.mjtWarning(w).name: int(d.warning[w].number)
-                           for w in _BAD_WARNINGS}
-                    raise self._diverged(f"MuJoCo reset the data ({bad})",
-                                         t_start + s * out_dt, rec, s - 1)
+                if not self._check_clock(t_start + s * out_dt, tol):
+                    raise self._diverged(self._reset_reason(), t_start + s * out_dt, rec,
+                                         s - 1)
                 mujoco.mj_subtreeVel(m, d)
                 rec_t[s] = d.time
                 rec_out[s] = pipe.out
@@ -509,19 +603,7 @@ class Simulation:
                 cmd_tab[:, 3::2] = cmd_next
                 cmd_prev = cmd_next
                 mujoco.mj_step2(m, d)
-        wall = _time.perf_counter() - wall0
-        finite = np.isfinite(rec_qvel).all(axis=1) & np.isfinite(rec_out).all(axis=(1, 2))
-        if not finite.all():
-            bad = int(np.argmax(~finite))
-            raise self._diverged("non-finite state or tyre force", float(rec_t[bad]), rec,
-                                 bad - 1)
-        warnings = {mujoco.mjtWarning(i).name: int(d.warning[i].number)
-                    for i in range(len(d.warning)) if d.warning[i].number}
-        results = self._results(rec, n, wall, warnings)
-        for r, v in zip(results, validity):
-            r.meta["stability"] = stability_info
-            r.meta["contact_validity"] = v
-        return results[0] if self.n_cars == 1 else results
+        return rec
 
     def contact_validity(self) -> list[dict]:
         """Per car, where its contact model is valid on this road (vehicle.enveloping
