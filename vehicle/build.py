@@ -49,6 +49,7 @@ from vehicle.derived import (UPRIGHT_INERTIA, UPRIGHT_MASS_FRACTION, WHEEL_TRANS
                              derive)
 from vehicle.params import VehicleParams
 from vehicle.road import HeightfieldPatch, Road, patches
+from vehicle.formulas import effective_rolling_radius
 
 BUMP_STOP_DAMPING = 1500.0    # N s/m in the travel-stop constraints
 STEER_RANGE_MARGIN = 1.5      # hinge range = margin * max road-wheel angle
@@ -346,7 +347,7 @@ def static_wheel_speed(params: VehicleParams, tyre, speed: float) -> np.ndarray:
     for i in range(4):
         ad = (d.front, d.rear)[CORNER_AXLE[i]]
         defl = ad.static_tyre_deflection
-        out.append(speed / (tyre.unloaded_radius - defl / 3.0))
+        out.append(speed / effective_rolling_radius(tyre.unloaded_radius, defl))
     return np.array(out)
 
 

@@ -43,6 +43,8 @@ import math
 from dataclasses import asdict, dataclass
 
 from vehicle.conventions import GRAVITY
+from vehicle import formulas
+from vehicle.formulas import effective_rolling_radius
 from vehicle.params import VehicleParams
 
 # How the MuJoCo car lays out each corner's unsprung mass (vehicle/build.py applies these;
@@ -169,7 +171,8 @@ def roll_gradients(params: VehicleParams, front: AxleDerived, rear: AxleDerived,
     unsprung = gyro = 0.0
     for ax, ad in zip(params.axles, (front, rear)):
         unsprung += 2 * ax.unsprung_mass * ad.wheel_centre_height
-        gyro += 2 * ax.wheel_spin_inertia / (tyre_radius - ad.static_tyre_deflection / 3.0)
+        gyro += 2 * ax.wheel_spin_inertia / effective_rolling_radius(
+            tyre_radius, ad.static_tyre_deflection)
     gravity = g * (ms * h + unsprung)
     linkage = any(ax.type in LINKAGE_TYPES for ax in params.axles)
     full = math.nan if linkage else (ms * h + unsprung + gyro) / (k_series - gravity)
@@ -181,13 +184,8 @@ def roll_gradients(params: VehicleParams, front: AxleDerived, rear: AxleDerived,
 
 def drive_split(params: VehicleParams) -> tuple[float, float]:
     """Share of the drive torque on the (front, rear) axle from ``driveline.layout``."""
-    layout = params["driveline.layout"]
-    if layout == "rwd":
-        return 0.0, 1.0
-    if layout == "fwd":
-        return 1.0, 0.0
-    f = params["driveline.front_torque_fraction"]
-    return f, 1.0 - f
+    return formulas.drive_split(params["driveline.layout"],
+                                params["driveline.front_torque_fraction"])
 
 
 def quarter_car_frequencies(ks: float, kt: float, ms: float, mu: float) -> tuple[float, float]:

@@ -54,6 +54,7 @@ from vehicle.params import VehicleParams, load_preset
 from vehicle.results import CORNER_QUANTITIES, Result
 from vehicle.road import Road
 from vehicle.tyres import make_tyre
+from vehicle.formulas import effective_rolling_radius
 
 FRONT = [i for i, axle in enumerate(CORNER_AXLE) if axle == 0]   # the steered corners
 #: the observation's fields in vehicle.driver_kernel.driver_command's argument order
@@ -259,7 +260,8 @@ class Simulation:
             for w in range(ci.wheel_slice.start, ci.wheel_slice.stop):
                 wb = self.wheels[w]
                 ad = (dd.front, dd.rear)[wb.axle]
-                r_e = ci.tyre.unloaded_radius - ad.static_tyre_deflection / 3.0
+                r_e = effective_rolling_radius(ci.tyre.unloaded_radius,
+                                               ad.static_tyre_deflection)
                 d.qvel[wb.spin_dof] = speeds[k] / r_e
         self.pipeline.set_command(0.0, 0.0, 0, 0, 0, 0, 0, 0)
         self.pipeline.out[:] = 0.0
@@ -292,7 +294,7 @@ class Simulation:
                           .reshape(-1)[0])
             d.act[wb.act_adr] = sigma * kappa
             omega_body = out[w, O_OMEGA] - d.qvel[wb.spin_dof]
-            d.qvel[wb.spin_dof] = (abs(vx) * kappa + vx) / (r0 - out[w, O_DEFL] / 3.0) \
+            d.qvel[wb.spin_dof] = (abs(vx) * kappa + vx) / effective_rolling_radius(r0, out[w, O_DEFL]) \
                 - omega_body
         self._forward()
 

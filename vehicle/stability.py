@@ -57,6 +57,7 @@ import numpy as np
 from vehicle.contact import (H_WP, NWP, WP_CALPHA, WP_CKAPPA, WP_CLOW, WP_CX, WP_CY, WP_R0,
                              WP_SIGA, WP_SIGK, WP_TRANSIENT, WP_VLOW, low_speed_damping_for)
 from vehicle.conventions import GRAVITY
+from vehicle.formulas import effective_rolling_radius
 
 MAX_SPEED = 100.0          # m/s: the speed range of the tyre-state modes (360 km/h)
 MAX_TIMESTEP = 0.01        # s: the largest timestep a Simulation accepts
@@ -340,7 +341,7 @@ def tyre_state_modes(sim) -> list[Mode]:
         row = pipe.fw[pipe.iw[H_WP] + w * NWP:]
         ci = sim._index[wb.car]
         ad = (derived[wb.car].front, derived[wb.car].rear)[wb.axle]
-        numbers = (float(row[WP_R0]), float(row[WP_R0] - ad.static_tyre_deflection / 3.0),
+        numbers = (float(row[WP_R0]), float(effective_rolling_radius(row[WP_R0], ad.static_tyre_deflection)),
                    float(M[wb.spin_dof, wb.spin_dof]), ad.static_corner_load / GRAVITY,
                    *(float(row[k]) for k in (WP_CKAPPA, WP_CALPHA, WP_SIGK, WP_SIGA, WP_CX,
                                              WP_CY, WP_VLOW)),

@@ -28,6 +28,7 @@ from vehicle.contact import (NCM, O_FX, O_FY, O_FZ, O_MZ, O_ALPHA, O_KAPPA, O_GA
 from vehicle.conventions import GRAVITY
 from vehicle.derived import UPRIGHT_INERTIA
 from vehicle.road import Road
+from vehicle.formulas import effective_rolling_radius
 
 CARRIAGE_MASS = 1.0e9     # kg: the tyre cannot change the imposed speed
 SPIN_INERTIA = 1.0e8      # kg m^2: nor the imposed spin
@@ -143,7 +144,8 @@ class TyreRig:
         mujoco.mj_resetData(m, d)
         # velocity of the carriage along world x; the wheel frame is yawed by -alpha
         d.qvel[self.travel_dof] = speed
-        r_e = self.tyre.unloaded_radius - (self.fz / self.tyre.vertical_stiffness) / 3.0
+        r_e = effective_rolling_radius(self.tyre.unloaded_radius,
+                                       self.fz / self.tyre.vertical_stiffness)
         vx_wheel = speed * math.cos(self.alpha)
         d.qvel[self.spin_dof] = vx_wheel * (1.0 + kappa) / r_e
         mujoco.mj_forward(m, d)

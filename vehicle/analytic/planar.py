@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vehicle.formulas import effective_rolling_radius
 from vehicle._jit import ENABLED as _JIT_ENABLED
 from vehicle.analytic.bicycle import total_yaw_inertia
 from vehicle.analytic.planar_equations import (
@@ -384,7 +385,8 @@ class PlanarModel:
     def static_wheel_speed(self, vx) -> np.ndarray:
         """Free-rolling spin [rad/s] at speed vx and the static loads, (..., 4)."""
         w = self._wheel
-        re = w[:, W_R0] - w[:, W_FZ0] / (3.0 * w[:, W_KZ])
+        re = np.array([effective_rolling_radius(r, fz / kz)
+                       for r, fz, kz in zip(w[:, W_R0], w[:, W_FZ0], w[:, W_KZ])])
         return np.asarray(vx, dtype=float)[..., None] / re
 
     def simulate(self, t_end: float, dt: float = 1e-3, **kw) -> "PlanarResult":

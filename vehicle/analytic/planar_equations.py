@@ -41,6 +41,7 @@ import numpy as np
 from vehicle._jit import ENABLED as _JIT_ENABLED
 from vehicle._jit import jit
 from vehicle.conventions import GRAVITY
+from vehicle.formulas import effective_rolling_radius, road_wheel_angle
 from vehicle.tyres.base import smooth_sign
 from vehicle.tyres.fiala import constant_relaxation, fiala_forces, linear_forces
 from vehicle.tyres.magic_formula import mf_forces, mf_relaxation
@@ -229,12 +230,8 @@ def _steer_terms(i, cmd, cst, wk):
         st = -smax
     ack = cst[i, K_ACK]
     if ack != 0.0 and st != 0.0:
-        wb = cst[i, K_WB]
-        ts = math.tan(st)
-        il = math.atan(wb * ts / (wb - cst[i, K_HTF] * ts))
-        ir = math.atan(wb * ts / (wb + cst[i, K_HTF] * ts))
-        dl = st + ack * (il - st)
-        dr = st + ack * (ir - st)
+        dl = road_wheel_angle(st, cst[i, K_WB], cst[i, K_HTF], 1, ack)
+        dr = road_wheel_angle(st, cst[i, K_WB], cst[i, K_HTF], -1, ack)
     else:
         dl = st
         dr = st
@@ -403,8 +400,8 @@ def _roll_transfer(i, s, cst, wcs, mode, wk, cw):
             if mode == MODE_FREE:
                 om = s[i, S_OM + w]
             else:   # free rolling at the static radius
-                om = wk[i, R_VXW, w] / (wcs[i, w, W_R0]
-                                        - wcs[i, w, W_FZ0] / (3.0 * wcs[i, w, W_KZ]))
+                om = wk[i, R_VXW, w] / effective_rolling_radius(
+                    wcs[i, w, W_R0], wcs[i, w, W_FZ0] / wcs[i, w, W_KZ])
             wk[i, R_GAMMA, w] = phi
             pair += wcs[i, w, W_IW] * om
         spin += pair
@@ -427,7 +424,7 @@ def _loads(s, cst, wcs, mode, wk, cw):
             fz += wk[i, R_DYN, w]
             if fz < 0.0:
                 fz = 0.0
-            re = wcs[i, w, W_R0] - fz / (3.0 * wcs[i, w, W_KZ])
+            re = effective_rolling_radius(wcs[i, w, W_R0], fz / wcs[i, w, W_KZ])
             if free:
                 kap = (s[i, S_OM + w] * re - wk[i, R_VXW, w]) / wk[i, R_DEN, w]
             else:

@@ -211,6 +211,7 @@ from vehicle.derived import Derived, derive
 from vehicle.params import VehicleParams, load_preset
 from vehicle.results import Result
 from vehicle.road import Road
+from vehicle.formulas import effective_rolling_radius
 
 DOFS: tuple[str, ...] = ("heave", "pitch", "roll") + tuple(f"zw_{c}" for c in CORNERS)
 MODE_LABELS: tuple[str, ...] = ("heave", "pitch", "roll", "hop_front", "tramp_front",
@@ -568,7 +569,7 @@ class RideModel:
                                                 side))[0, 3]) for fz in (fz0 + dfz, fz0 - dfz)]
             out["c_kappa"][i], out["sigma"][i] = ck, sig
             out["c_x"][i] = carcass_damping(ck, sig, ax.wheel_spin_inertia / r0 ** 2, zeta)
-            out["r_e"][i] = r0 - self.static_deflection[i] / 3.0
+            out["r_e"][i] = effective_rolling_radius(r0, self.static_deflection[i])
             out["d_my_d_fz"][i] = (my[0] - my[1]) / (2 * dfz)
             out["i_w"][i] = ax.wheel_spin_inertia
             out["drive"][i] = split[CORNER_AXLE[i]] / 2.0

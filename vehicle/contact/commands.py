@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 from vehicle._jit import jit
+from vehicle.formulas import road_wheel_angle
 from vehicle.contact.layout import *  # noqa: F401,F403  (the table layout's names)
 
 
@@ -73,7 +74,6 @@ def _actuate(c, steer, drive, brake, dbuf, iw, fw):
     L = fw[kb + CP_WHEELBASE]
     half_t = 0.5 * fw[kb + CP_TRACK_F]
     ack = fw[kb + CP_ACKERMANN]
-    ts = math.tan(steer)
     for w in range(nw):
         row = HEADER + w * NWI
         if iw[row + WI_CAR] != c:
@@ -81,9 +81,7 @@ def _actuate(c, steer, drive, brake, dbuf, iw, fw):
         act = iw[row + WI_STEER]
         delta = 0.0
         if act >= 0:
-            side = iw[row + WI_SIDE]
-            ideal = math.atan(L * ts / (L - side * half_t * ts))
-            delta = steer + ack * (ideal - steer)
+            delta = road_wheel_angle(steer, L, half_t, iw[row + WI_SIDE], ack)
             # the steer actuator's target: c1 delta + ... + c5 delta^5 (the hinge's angle;
             # a linkage tie rod's length change)
             pw = wp + w * NWP + WP_STEER_C1

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 from vehicle._jit import jit
+from vehicle.formulas import effective_rolling_radius
 from vehicle.contact.layout import *  # noqa: F401,F403  (the table layout's names)
 from vehicle.contact.road_lookup import enveloping_contact, road_height
 from vehicle.contact.tyre_dispatch import _relaxation, _tyre
@@ -94,7 +95,7 @@ def _wheel_kinematics(w, dbuf, iw, fw):
         fz = fw[wp + WP_KZ] * defl + fw[wp + WP_CZ] * ddefl
         if fz < 0.0:
             fz = 0.0
-    re = r0 - defl / 3.0 if defl > 0.0 else r0
+    re = effective_rolling_radius(r0, defl)
     vsx = vx - omega * re
     vlow = fw[wp + WP_VLOW]
     avx = abs(vx)

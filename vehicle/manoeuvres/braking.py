@@ -33,6 +33,7 @@ import numpy as np
 
 from vehicle import metrics as m
 from vehicle.conventions import CORNERS, GRAVITY
+from vehicle.formulas import effective_rolling_radius
 
 
 def _static(params, tyre=None):
@@ -61,7 +62,8 @@ def friction_limit(params, tyre=None, road_friction: float = 1.0) -> dict:
             "front_lock_deceleration": a_f * GRAVITY, "rear_lock_deceleration": a_r * GRAVITY,
             "adhesion_limit_deceleration": z * GRAVITY, "friction_deceleration": mu * GRAVITY,
             "first_to_lock": "front" if a_f < a_r else "rear", "total_mass": d.total_mass,
-            "rolling_radius": tyre.unloaded_radius - d.front.static_tyre_deflection / 3.0}
+            "rolling_radius": effective_rolling_radius(tyre.unloaded_radius,
+                                                      d.front.static_tyre_deflection)}
 
 
 def ideal_front_fraction(params, deceleration: float, tyre=None) -> float:
