@@ -46,7 +46,7 @@ from vehicle.contact import (CO_DEFL, CO_MY, DG_FLAG, DG_INDEX, DG_LIMIT, DG_QUA
 from vehicle.contact import run
 from vehicle.contact.layout import NRB
 from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, GRAVITY
-from vehicle.derived import derive, drive_split
+from vehicle.derived import derive
 from vehicle.driver_kernel import driver_command
 from vehicle.drivers import Driver
 from vehicle.limits import check_run
@@ -55,6 +55,7 @@ from vehicle.results import CORNER_QUANTITIES, Result
 from vehicle.road import Road
 from vehicle.tyres import make_tyre
 from vehicle.formulas import effective_rolling_radius
+from vehicle.contact.car_constants import CarConstants
 
 FRONT = [i for i, axle in enumerate(CORNER_AXLE) if axle == 0]   # the steered corners
 #: the observation's fields in vehicle.driver_kernel.driver_command's argument order
@@ -176,21 +177,7 @@ class Simulation:
                     ctrl_x=ax, ctrl_y=ay, brake=act(names.BRAKE_ACTUATOR), **steer))
                 tyres.append(spec.tyre)
             prm = spec.params
-            car_rows.append({
-                "drive_split": drive_split(prm),
-                "brake_split": (prm["brakes.front_fraction"], 1 - prm["brakes.front_fraction"]),
-                "low_speed_damping": prm["tyre.low_speed_damping"],
-                "low_speed": prm["tyre.low_speed"], "transient": prm["tyre.transient"],
-                "wheelbase": prm.wheelbase, "track_front": prm.front.track,
-                "ackermann": prm["steering.ackermann"], "max_torque": prm["driveline.max_torque"],
-                "max_power": prm["driveline.max_power"],
-                "max_steer": prm["steering.max_road_wheel_angle"],
-                "static_corner_load": (d.front.static_corner_load, d.rear.static_corner_load),
-                "spin_inertia": (prm.front.wheel_spin_inertia, prm.rear.wheel_spin_inertia),
-                "carcass_damping_ratio": prm["tyre.carcass_damping_ratio"],
-                "contact_points": int(prm["tyre.contact_points"]),
-                "contact_half_angle": prm["tyre.contact_half_angle"],
-            })
+            car_rows.append(CarConstants.of(prm, d))
             jt = find(O.mjOBJ_JOINT, names.full(p, names.TWIST_JOINT), required=False)
             self._index.append(_CarIndex(
                 root=root, chassis=chassis, free_qpos=int(m.jnt_qposadr[free]),

@@ -29,6 +29,7 @@ from vehicle.conventions import GRAVITY
 from vehicle.derived import UPRIGHT_INERTIA
 from vehicle.road import Road
 from vehicle.formulas import effective_rolling_radius
+from vehicle.contact.car_constants import CarConstants
 
 CARRIAGE_MASS = 1.0e9     # kg: the tyre cannot change the imposed speed
 SPIN_INERTIA = 1.0e8      # kg m^2: nor the imposed spin
@@ -132,10 +133,10 @@ class TyreRig:
                           spin_dof=self.spin_dof,
                           act_adr=int(m.actuator_actadr[aid("relax_x")]), ctrl_x=aid("relax_x"),
                           ctrl_y=aid("relax_y"))
-        car = {"drive_split": (0.0, 0.0), "brake_split": (0.0, 0.0), "low_speed_damping": 0.0,
-               "low_speed": 0.5, "transient": transient, "wheelbase": 1.0, "track_front": 1.0,
-               "ackermann": 0.0, "max_torque": 0.0, "max_power": 1.0, "max_steer": 0.0,
-               "static_corner_load": (fz, fz)}
+        car = CarConstants(wheelbase=1.0, track_front=1.0, ackermann=0.0, max_torque=0.0,
+                           max_power=1.0, max_steer=0.0, drive_split=(0.0, 0.0),
+                           brake_split=(0.0, 0.0), static_corner_load=(fz, fz),
+                           low_speed=0.5, low_speed_damping=0.0, transient=transient)
         self.pipeline = TyrePipeline(m, d, [wb], [car], [tyre], Road(), [])
 
     def measure(self, kappa: float, speed: float = 10.0, settle: float = 0.6) -> RigPoint:

@@ -14,6 +14,7 @@ from vehicle.contact.kernel import step_kernel
 from vehicle.contact.road_lookup import radial_spring_rate
 from vehicle.contact.tyre_dispatch import TYRE_PYTHON, tyre_constants, tyre_model_id
 from vehicle.contact.wheel import carcass_damping, low_speed_damping_for
+from vehicle.contact.car_constants import CarConstants
 
 
 def _span_view(arrays: list[np.ndarray], keepalive) -> tuple[np.ndarray, list[int]]:
@@ -71,7 +72,7 @@ class TyrePipeline:
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, wheels: list[WheelBinding],
-                 cars: list[dict], tyres: list, road, road_patch_geoms: list[int]):
+                 cars: list[CarConstants], tyres: list, road, road_patch_geoms: list[int]):
         self.model, self.data = model, data
         self.wheels = wheels
         self.tyres = tyres  # one per wheel (shared objects allowed)
@@ -119,19 +120,21 @@ class TyrePipeline:
             wp[w, WP_R0] = t.unloaded_radius
             wp[w, WP_KZ] = t.vertical_stiffness
             wp[w, WP_CZ] = t.vertical_damping
-            wp[w, WP_DRIVE_SPLIT] = car["drive_split"][wb.axle] / 2.0
+            wp[w, WP_DRIVE_SPLIT] = car.drive_split[wb.axle] / 2.0
             wp[w, WP_STEER_C1:WP_STEER_C5 + 1] = wb.steer_map
-            wp[w, WP_BRAKE_SPLIT] = car["brake_split"][wb.axle] / 2.0
+            wp[w, WP_BRAKE_SPLIT] = car.brake_split[wb.axle] / 2.0
+            # no spin inertia (a rig): the low-speed damping is not limited by one
+            i_spin = car.spin_inertia[wb.axle] if car.spin_inertia is not None else 0.0
             wp[w, WP_CLOW] = low_speed_damping_for(
-                car["low_speed_damping"], car.get("spin_inertia", (np.inf, np.inf))[wb.axle],
+                car.low_speed_damping, i_spin if car.spin_inertia is not None else np.inf,
                 t.unloaded_radius, model.opt.timestep)
-            wp[w, WP_VLOW] = car["low_speed"]
-            wp[w, WP_TRANSIENT] = 1.0 if car["transient"] else 0.0
-            fz0 = car["static_corner_load"][wb.axle]
-            npts = int(car.get("contact_points", 1))
+            wp[w, WP_VLOW] = car.low_speed
+            wp[w, WP_TRANSIENT] = 1.0 if car.transient else 0.0
+            fz0 = car.static_corner_load[wb.axle]
+            npts = int(car.contact_points)
             wp[w, WP_NPTS] = npts
             if npts > 1:
-                wp[w, WP_THMAX] = car.get("contact_half_angle", 0.6)
+                wp[w, WP_THMAX] = car.contact_half_angle
                 wp[w, WP_KR] = radial_spring_rate(t.unloaded_radius, t.vertical_stiffness,
                                                   fz0 / t.vertical_stiffness, npts,
                                                   wp[w, WP_THMAX])
@@ -142,22 +145,21 @@ class TyrePipeline:
             wp[w, WP_KLIN] = mux / c_kappa
             wp[w, WP_ALIN] = muy / c_alpha
             wp[w, WP_CKAPPA], wp[w, WP_CALPHA] = c_kappa, c_alpha
-            wp[w, WP_SPIN_INERTIA] = car.get("spin_inertia", (0.0, 0.0))[wb.axle]
+            wp[w, WP_SPIN_INERTIA] = i_spin
             # the brake's step prediction (_brakes): h / I of the wheel's spin
             wp[w, WP_H_OVER_I] = model.opt.timestep / wp[w, WP_SPIN_INERTIA] \
                 if wp[w, WP_SPIN_INERTIA] > 0.0 else 0.0
             # carcass damping: damping ratio zeta of the deflection spring C/sigma against the
             # wheel's spin inertia (longitudinal) and the corner's share of the car (lateral)
-            zeta = car.get("carcass_damping_ratio", 0.0)
-            i_spin = car.get("spin_inertia", (0.0, 0.0))[wb.axle]
+            zeta = car.carcass_damping_ratio
             wp[w, WP_CX] = carcass_damping(c_kappa, wp[w, WP_SIGK],
                                            i_spin / t.unloaded_radius ** 2, zeta)
             wp[w, WP_CY] = carcass_damping(c_alpha, wp[w, WP_SIGA], fz0 / GRAVITY, zeta)
             tp[w, :len(r)] = r
         cp = fw[starts[2]:starts[3]].reshape(ncar, NCP)
         for c, car in enumerate(cars):
-            cp[c] = (car["wheelbase"], car["track_front"], car["ackermann"], car["max_torque"],
-                     car["max_power"], car["max_steer"])
+            cp[c] = (car.wheelbase, car.track_front, car.ackermann, car.max_torque,
+                     car.max_power, car.max_steer)
         fw[starts[3]:starts[4]] = road_tab
         # road heights are addressed relative to fw: shift the patch offsets
         for k in range(len(road_patch_geoms)):
