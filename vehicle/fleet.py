@@ -58,7 +58,7 @@ def run_fleet(scenarios, metrics_names=(), time_histories=False):
     for s, r in zip(scenarios, results):
         r.meta["scenario"] = {"name": s.name, "description": s.description,
                               "path": str(s.path) if s.path else None, "raw": s.raw}
-        summ = metrics_mod.summary(r)
+        summ = metrics_mod.summary(r, s)
         missing = [m for m in metrics_names if m not in summ]
         if missing:
             raise KeyError(f"unknown metric(s) {missing}")

@@ -166,12 +166,13 @@ def mean_fully_developed_deceleration(t: np.ndarray, x: np.ndarray, y: np.ndarra
 
 
 # ---------------------------------------------------------------------------- summary --
-def summary(result) -> dict:
+def summary(result, scenario=None) -> dict:
     """General metrics of any run (peaks, extents of travel, final state, model warnings),
     plus the manoeuvre metrics its scenario's ``[metrics]`` table names when the result came
     from a scenario (vehicle.manoeuvres): flat keys ``"name.metric"`` (e.g.
     ``"iso7401_step.yaw_rate_response_time_s"``), so that sweeps can pick them like the
-    general ones."""
+    general ones. ``scenario``: the parsed scenario of the run, when the caller has it (else
+    it is parsed again from the result's metadata)."""
     ch = result.channels
     out = {
         "duration_s": float(ch["time"][-1] - ch["time"][0]),
@@ -201,7 +202,8 @@ def summary(result) -> dict:
         from pathlib import Path
 
         path = Path(scen["path"]) if scen.get("path") else None
-        for name, values in for_scenario(from_dict(scen["raw"], path), result).items():
+        parsed = scenario if scenario is not None else from_dict(scen["raw"], path)
+        for name, values in for_scenario(parsed, result).items():
             for key, value in values.items():
                 out[f"{name}.{key}"] = value
     return out

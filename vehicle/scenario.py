@@ -187,6 +187,8 @@ class Scenario:
     course_spec: dict = field(default_factory=dict)
     origins: dict = field(default_factory=dict)
     _vehicle_ovs: list = field(default_factory=list, repr=False)
+    #: the car as validated with the scenario (vehicle() gives it; read-only by convention)
+    _params: object = field(default=None, repr=False, compare=False)
     #: metrics of the file that overrides made inapplicable: name -> why (summary.json)
     metrics_not_computed: dict = field(default_factory=dict)
 
@@ -195,7 +197,10 @@ class Scenario:
         language; only the vehicle's matter here)."""
         if overrides:
             return self.with_overrides(overrides).vehicle()
-        return load_preset(_preset_path(self.vehicle_preset, self.path), self._vehicle_ovs)
+        if self._params is None:
+            self._params = load_preset(_preset_path(self.vehicle_preset, self.path),
+                                       self._vehicle_ovs)
+        return self._params
 
     @property
     def course(self) -> Course | None:
@@ -313,7 +318,7 @@ def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=Non
         exc.args = (f"{exc}; that run and diverged.json are in {out}",)
         raise
     wall = time.perf_counter() - t0
-    summ = metrics.summary(result)
+    summ = metrics.summary(result, sc)
     summ["scenario"] = sc.name
     summ["wall_time_s"] = wall
     if sc.metrics_not_computed:
@@ -593,7 +598,7 @@ def _validate(raw: dict, path, where: _Where) -> Scenario:
                     vehicle_overrides=dict(vset), road=road, initial_speed=speed,
                     initial_x=x0, driver_spec=raw.get("driver", {}),
                     metrics_spec=metrics_spec, course_spec=course_spec,
-                    origins=dict(where.origins), _vehicle_ovs=veh_ovs)
+                    origins=dict(where.origins), _vehicle_ovs=veh_ovs, _params=params)
     # build the driver once for the scenario's own car (a straight stand-in for the costlier
     # ISO 3888 line), which checks its keys and keeps its inputs within the car's limits
     course = None
