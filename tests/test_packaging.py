@@ -37,7 +37,7 @@ def test_built_wheel_contains_and_finds_data(tmp_path):
         assert rel in names, f"{rel} missing from the wheel (pyproject packages list)"
     for required in ("vehicle/mjcf/car.xml", "vehicle/mjcf/scene.xml",
                      "vehicle/presets/sedan.toml", "vehicle/scenarios/hump_round_top_20kmh.toml",
-                     "vehicle/render/video.py", "vehicle/contact.py"):
+                     "vehicle/render/video.py", "vehicle/contact/kernel.py"):
         assert required in names, f"{required} missing from the wheel"
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target",

@@ -2,7 +2,7 @@
 
 The slip-deflection spring C/sigma against the wheel's spin inertia is a ~20 Hz mode that
 the explicit update of MuJoCo's activations would make grow below |V_x| = R^2 C dt / I
-(5.5 m/s for the sedan at 1 ms) without the carcass damping of vehicle/contact.py. Cruising
+(5.5 m/s for the sedan at 1 ms) without the carcass damping of vehicle/contact/__init__.py. Cruising
 at constant speed, the rear tyre force must then be steady: its mean is the rolling
 resistance the driven axle overcomes, and its fluctuation a small fraction of that.
 """

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
 import time as _time
 from dataclasses import dataclass
@@ -418,15 +417,20 @@ class Simulation:
         self._limits_set = True
 
     def run(self, duration: float, drivers: Driver | list[Driver], output_dt: float = 0.005,
-            record_states: bool = True, allow_unstable_timestep: bool = False
-            ) -> Result | list[Result]:
+            record_states: bool = True, allow_unstable_timestep: bool = False,
+            compiled_drivers: bool = True) -> Result | list[Result]:
         """Simulate ``duration`` seconds from the current state; one Result per car.
 
         A timestep above the car's largest stable one is refused (vehicle.stability
         .UnstableTimestep) unless ``allow_unstable_timestep``. Every step the kernel checks
         the state's plausibility (vehicle.contact, "Plausibility"); a run that leaves it, or
         that MuJoCo resets, raises :class:`SimulationDiverged` naming what, where and when,
-        with the run up to the last plausible sample."""
+        with the run up to the last plausible sample.
+
+        Drivers made of the shipped pieces run inside the compiled step together with the
+        sampling (vehicle.contact.run; the same numbers as the Python loop, to the last bit);
+        any other driver, or ``compiled_drivers=False``, runs in a Python loop that samples
+        every ``output_dt``."""
         m, d = self.model, self.data
         drivers = [drivers] if isinstance(drivers, Driver) else list(drivers)
         if len(drivers) != self.n_cars:
@@ -445,7 +449,7 @@ class Simulation:
         nw = len(self.wheels)
         for k, drv in enumerate(drivers):
             drv.reset(self._index[k].mass, self._index[k].tyre.unloaded_radius)
-        encoded = self._encoded(drivers)
+        encoded = self._encoded(drivers) if compiled_drivers else None
         pipe = self.pipeline
         t_start = d.time
         # the state may have been set by hand since reset (a pose on a slope, say)
@@ -486,9 +490,8 @@ class Simulation:
     def _encoded(self, drivers) -> list | None:
         """Each car's driver as compiled tables (vehicle.driver_kernel.encode), or None when
         one of them is Python only (a user's own class), the integrator evaluates the callback
-        more than once per step (RK4), or VEHICLE_PYTHON_DRIVERS=1 asks for the Python loop."""
-        if os.environ.get("VEHICLE_PYTHON_DRIVERS", "0") == "1" or \
-                self.model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
+        more than once per step (RK4)."""
+        if self.model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
             return None
         encoded = [driver_kernel.encode(drv, ci.mass, ci.tyre.unloaded_radius)
                    for drv, ci in zip(drivers, self._index)]
