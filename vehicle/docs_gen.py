@@ -705,8 +705,58 @@ def _collapse(names: list[str]) -> list[str]:
     return out
 
 
+# -------------------------------------------------------------------------- shipped files --
+def shipped_page() -> str:
+    """The shipped presets, scenarios and sweeps, as their own files describe themselves."""
+    from vehicle import paths
+    from vehicle.params import load_preset
+    from vehicle.scenario import list_scenarios
+    from vehicle.sweep import load_sweep
+
+    lines = [HEADER.format(source="vehicle/presets/, scenarios/, scenarios/sweeps/"),
+             "# Shipped cars, scenarios and sweeps\n\n",
+             "Each is a file you can copy and change (the keys: [vehicle_file.md]"
+             "(vehicle_file.md), [scenario_file.md](scenario_file.md), [sweep_file.md]"
+             "(sweep_file.md)). `vehicle scenarios` prints the scenarios too.\n\n"
+             "## Cars (`vehicle/presets/`)\n\n"]
+    rows = []
+    for name in paths.preset_names():
+        p = load_preset(name)
+        rows.append([f"`{name}`", p["meta.description"] or "—", f"`{p.tyre_model}`",
+                     f"{p.sprung_mass:g}", f"{p.wheelbase:g}",
+                     p["driveline.layout"]])
+    lines.append(_table(["preset", "description", "tyre model", "sprung mass [kg]",
+                         "wheelbase [m]", "driveline"], rows))
+    lines.append("\n## Scenarios (`scenarios/`)\n\n")
+    rows = []
+    for name, desc, path in list_scenarios():
+        raw = tomllib_load(path)
+        metrics = ", ".join(f"`{m}`" for m in raw.get("metrics", {})) or "—"
+        rows.append([f"`{name}`", desc, metrics])
+    lines.append(_table(["scenario", "description", "metrics"], rows))
+    lines.append("\n## Sweeps (`scenarios/sweeps/`)\n\n")
+    rows = []
+    for path in sorted((paths.scenarios_dir() / "sweeps").glob("*.toml")):
+        sw = load_sweep(path)
+        sec = sw.raw["sweep"]
+        axes = ", ".join(f"`{a['path']}`" for a in sec["axes"])
+        rows.append([f"`{path.name}`", sec.get("description", "—"), f"`{sw.scenario}`",
+                     sec.get("design", "grid"), str(len(sw.cases)), axes])
+    lines.append(_table(["file", "description", "base scenario", "design", "cases", "axes"],
+                        rows))
+    return "".join(lines).rstrip() + "\n"
+
+
+def tomllib_load(path: Path) -> dict:
+    import tomllib
+
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
 # ---------------------------------------------------------------------------- the pages --
 PAGES = {
+    "shipped.md": shipped_page,
     "vehicle_file.md": vehicle_file_page,
     "scenario_file.md": scenario_file_page,
     "sweep_file.md": sweep_file_page,
