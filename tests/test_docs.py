@@ -8,6 +8,7 @@ added to the code without rerunning the generator fails here, with the command t
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -111,3 +112,66 @@ def test_check_command_exits_zero_on_the_committed_pages():
     out = subprocess.run([sys.executable, "-m", "vehicle.docs_gen", "--check"], cwd=ROOT,
                          env=env, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+# ------------------------------------------------------------------ the hand-written guide --
+GUIDE = sorted((ROOT / "docs").rglob("*.md")) + [ROOT / "README.md"]
+#: pages another stream writes in parallel (the dm_control suite's page); linked from the
+#: guide's index before it lands
+PENDING = {ROOT / "docs" / "suite.md"}
+LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)")
+
+
+def test_every_relative_link_of_the_guide_resolves():
+    broken = []
+    for page in GUIDE:
+        for target in LINK.findall(page.read_text()):
+            if re.match(r"[a-z]+://|mailto:|#", target):
+                continue
+            path = (page.parent / target.split("#")[0]).resolve()
+            if not path.exists() and path not in PENDING:
+                broken.append(f"{page.relative_to(ROOT)} -> {target}")
+    assert not broken, broken
+
+
+def test_the_index_reaches_every_page_of_the_guide():
+    """Every page of docs/ is reachable from docs/index.md by following links."""
+    seen, todo = set(), [ROOT / "docs" / "index.md"]
+    while todo:
+        page = todo.pop().resolve()
+        if page in seen or not page.is_file() or page.suffix != ".md":
+            continue
+        seen.add(page)
+        todo += [page.parent / t.split("#")[0] for t in LINK.findall(page.read_text())
+                 if not re.match(r"[a-z]+://|mailto:|#", t)]
+    pages = {p.resolve() for p in (ROOT / "docs").rglob("*.md")}
+    assert not sorted(str(p.relative_to(ROOT)) for p in pages - seen)
+
+
+def test_validation_cites_only_tests_that_exist():
+    text = (ROOT / "docs" / "validation.md").read_text()
+    cited = re.findall(r"tests/(test_\w+\.py)::(test_\w+)", text)
+    assert len(cited) >= 30
+    missing = [f"{f}::{t}" for f, t in cited
+               if not (ROOT / "tests" / f).is_file()
+               or not re.search(rf"^def {t}\(", (ROOT / "tests" / f).read_text(), re.M)]
+    assert not missing, missing
+
+
+def test_the_guide_names_only_commands_that_exist():
+    from vehicle import cli
+
+    commands = {c.name for c in cli.COMMANDS}
+    studies = {c.name for c in cli.STUDIES}
+    unknown = []
+    for page in GUIDE:
+        blocks = re.findall(r"^```[^\n]*\n(.*?)^```", page.read_text(), re.S | re.M)
+        for line in "\n".join(blocks).splitlines():
+            m = re.match(r"\s*vehicle ([a-z][\w-]*)(?: ([a-z]+))?", line)
+            if not m:
+                continue
+            if m.group(1) not in commands:
+                unknown.append(f"{page.name}: {line.strip()}")
+            elif m.group(1) == "study" and m.group(2) not in studies:
+                unknown.append(f"{page.name}: {line.strip()}")
+    assert not unknown, unknown
