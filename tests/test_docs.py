@@ -175,3 +175,62 @@ def test_the_guide_names_only_commands_that_exist():
             elif m.group(1) == "study" and m.group(2) not in studies:
                 unknown.append(f"{page.name}: {line.strip()}")
     assert not unknown, unknown
+
+
+#: pages whose Python blocks run in seconds (the others start studies or render)
+RUNNABLE = ("README.md", "docs/getting_started.md", "docs/tyres.md")
+
+
+@pytest.mark.parametrize("page", RUNNABLE)
+def test_python_blocks_of_the_guide_run(page, tmp_path, monkeypatch):
+    """The code a newcomer copies from these pages runs as written (in a scratch folder, so
+    its relative ``out/`` paths land there)."""
+    blocks = re.findall(r"^```python\n(.*?)^```", (ROOT / page).read_text(), re.S | re.M)
+    assert blocks, page
+    monkeypatch.chdir(tmp_path)
+    for block in blocks:
+        namespace: dict = {}
+        exec(compile(block, f"{page} (python block)", "exec"), namespace)  # our own docs
+        if "r" in namespace:
+            assert len(namespace["r"]["time"]) > 10
+
+
+def _toml_blocks(page: Path) -> list[dict]:
+    import tomllib
+
+    return [tomllib.loads(b) for b in
+            re.findall(r"^```toml\n(.*?)^```", page.read_text(), re.S | re.M)]
+
+
+def test_toml_blocks_of_the_guide_are_valid_files():
+    """Every TOML example of the guide loads as what it shows: a scenario, a sweep, a
+    scenario's [road.roughness], or vehicle sections (applied to the sedan)."""
+    from vehicle import sweep as sweep_mod
+
+    checked = 0
+    for page in GUIDE:
+        if "reference" in page.parts:
+            continue
+        for raw in _toml_blocks(page):
+            if "sweep" in raw:
+                sweep_mod.from_dict(raw, where=str(page))
+            elif "scenario" in raw:
+                scenario.from_dict(raw)
+            elif set(raw) == {"road"}:
+                scenario.from_dict({"scenario": {"name": "docs", "duration": 1.0}, **raw})
+            else:
+                flat = {f"{sec}.{k}": v for sec, table in _flatten(raw).items()
+                        for k, v in table.items()}
+                params.load_preset("sedan", flat)
+            checked += 1
+    assert checked >= 5
+
+
+def _flatten(raw: dict, prefix: str = "") -> dict[str, dict]:
+    out: dict[str, dict] = {}
+    for key, val in raw.items():
+        if isinstance(val, dict):
+            out.update(_flatten(val, f"{prefix}{key}."))
+        else:
+            out.setdefault(prefix[:-1], {})[key] = val
+    return out

@@ -59,6 +59,7 @@ def test_custom_tyre_matches_the_bicycle_model():
     assert 1.0 < figs["peak_ay"] < 2.0  # the linear range the comparison holds in
 
 
+@pytest.mark.slow
 def test_sweep_front_bar(tmp_path):
     rows = example("sweep_front_bar")(["--out", str(tmp_path)])
     assert [r["status"] for r in rows] == ["ok"] * 3
@@ -76,6 +77,7 @@ def test_sweep_front_bar(tmp_path):
     assert (tmp_path / "summary.csv").is_file() and (tmp_path / "manifest.json").is_file()
 
 
+@pytest.mark.slow
 def test_correlation_meets_the_targets(tmp_path):
     from vehicle.correlation import CHECKED_CONFIGURATION, PEAK_TIME_TARGET, TARGETS
 
