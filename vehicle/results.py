@@ -3,6 +3,9 @@ replay, and their files (CSV with units in the header, NPZ, JSON metadata).
 
 Channel definitions (signs: vehicle.conventions):
 * ``time`` [s]: the simulation time of each sample (every output interval).
+* ``drive_command``, ``brake_command`` [N m]: the driver's total drive and brake torque
+  demands as asked (vehicle.drivers); what each wheel receives is in its per-corner
+  drive and brake torque channels (below).
 * ``x, y, z``: sprung-CG position in earth axes [m]; ``heave`` = z minus its design value.
 * ``yaw, pitch, roll`` [rad]: ISO z-y-x Euler angles of the body (yaw unwrapped).
 * ``vx, vy`` [m/s], ``ax, ay`` [m/s^2]: velocity and acceleration of the *total* CG (all
@@ -31,9 +34,6 @@ Channel definitions (signs: vehicle.conventions):
   ``steering_wheel_angle`` the driver's steering-wheel angle, steer_command x
   ``steering.ratio``. The actual angles follow the commands through the steering's own
   dynamics (vehicle.contact: the steer hinge's equality, the tie rods).
-* ``drive_command``, ``brake_command`` [N m]: the driver's total drive and brake torque
-  demands as asked (vehicle.drivers); the torques each wheel receives are
-  ``drive_torque_c``, ``brake_torque_c``.
 * ``body_twist`` [rad] (torsionally flexible bodies only): roll of the front part of the body
   relative to the rear part (about +x, ISO sign); ``roll`` is the rear part's.
 
