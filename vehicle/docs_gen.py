@@ -565,6 +565,7 @@ ISO8855 = {
     "vy": "lateral velocity v_Y (intermediate axis system)",
     "speed": "horizontal speed v_h",
     "ax": "longitudinal acceleration a_X", "ay": "lateral acceleration a_Y",
+    "az": "vertical acceleration a_Z", "camber": "camber angle ε (relative to the vehicle)",
     "yaw_rate": "yaw velocity ψ̇ (r)", "roll_rate": "roll velocity (p, vehicle axes)",
     "pitch_rate": "pitch velocity (q, vehicle axes)",
     "side_slip": "vehicle sideslip angle β", "side_slip_ground": "sideslip angle β of a "
