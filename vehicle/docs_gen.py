@@ -239,7 +239,8 @@ SCENARIO_MEANINGS = {
     "course.type": "the test track: `iso3888_1`, `iso3888_2` (cones) or `circle`",
     "course.x_start": "ISO 3888: x of the entry gate",
     "course.offset": "ISO 3888-1: lateral offset of the middle lane",
-    "course.offset_reference": "ISO 3888-1: what the offset is measured to",
+    "course.offset_reference": "ISO 3888-1: what the offset is measured to: `right_edge` "
+                               "(of the entry lane) or `centre_line`",
     "course.cone_spacing": "ISO 3888: spacing of the cones along a gate",
     "course.cone_radius": "ISO 3888: cone base radius (for strikes)",
     "course.vehicle_width": "ISO 3888: the width the lane widths are computed from "
@@ -335,6 +336,18 @@ def _scenario_defaults() -> dict[str, object]:
         if key in follower and key not in ("understeer_gradient", "max_steer"):
             out[f"path.{key}"] = follower[key]
     out["path.line"] = "course"
+    # a profile given without a type: the class the loader builds, by its name
+    untyped, _ = scenario._profile({"value": 0.0}, lambda *a: "<docs>", "driver.steer")
+    out["profile.type"] = re.sub(r"(?<!^)(?=[A-Z])", "_", type(untyped).__name__).lower()
+    # an ISO 3888 course given by its type alone, and the lane change's own defaults
+    from vehicle.manoeuvres import iso3888
+
+    track = iso3888.track_for({"type": "iso3888_1"}, 1.8)
+    for key in ("x_start", "cone_spacing", "cone_radius", "design_margin"):
+        out[f"course.{key}"] = getattr(track, key)
+    lane_change = inspect.signature(iso3888.double_lane_change).parameters
+    for key in ("offset", "offset_reference"):
+        out[f"course.{key}"] = lane_change[key].default
     return out
 
 
