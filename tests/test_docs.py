@@ -234,3 +234,15 @@ def _flatten(raw: dict, prefix: str = "") -> dict[str, dict]:
         else:
             out.setdefault(prefix[:-1], {})[key] = val
     return out
+
+
+def test_a_tyre_registered_in_this_process_leaves_the_reference_alone(pages):
+    """Other tests (and the custom-tyre example) register tyres in the same worker: the
+    reference lists the shipped models only, whatever ran before."""
+    from vehicle import tyres
+
+    tyres.register("docs_probe_tyre", lambda params: None)
+    try:
+        assert docs_gen.vehicle_file_page() == pages["vehicle_file.md"]
+    finally:
+        tyres._REGISTRY.pop("docs_probe_tyre")

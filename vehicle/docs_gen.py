@@ -128,9 +128,14 @@ def _rule_text(rule, typ) -> str:
     if isinstance(rule, params.Range):
         return rule.text()
     if rule == params.TYRE_MODELS:
-        from vehicle.tyres import models
+        from vehicle import tyres
 
-        return "one of the registered models: " + ", ".join(f"`{m}`" for m in models())
+        # the models the package itself registers (a user's or a test's registration in
+        # this process is not part of the reference)
+        shipped = [name for name, factory in tyres._REGISTRY.items()
+                   if getattr(factory, "__module__", "").startswith("vehicle.")]
+        return ("one of the registered models: " + ", ".join(f"`{m}`" for m in shipped)
+                + " (the shipped ones), or one added with `vehicle.tyres.register`")
     if isinstance(rule, tuple):
         return "one of " + ", ".join(f"`{v}`" for v in rule)
     if typ is bool:
