@@ -773,8 +773,82 @@ def tomllib_load(path: Path) -> dict:
         return tomllib.load(f)
 
 
+# ---------------------------------------------------------------------------------- API --
+#: the modules a user programs against, in the order a newcomer meets them
+API_MODULES = ("vehicle.simulate", "vehicle.results", "vehicle.scenario", "vehicle.drivers",
+               "vehicle.road", "vehicle.roughness", "vehicle.params", "vehicle.derived",
+               "vehicle.tyres", "vehicle.tyres.base", "vehicle.metrics", "vehicle.manoeuvres",
+               "vehicle.sweep", "vehicle.correlation", "vehicle.analytic.bicycle",
+               "vehicle.analytic.planar", "vehicle.analytic.ride", "vehicle.comfort",
+               "vehicle.render.video")
+
+
+def _first_paragraph(obj) -> str:
+    doc = inspect.getdoc(obj) or ""
+    return " ".join(doc.split("\n\n")[0].split())
+
+
+def _signature(obj) -> str:
+    try:
+        sig = str(inspect.signature(obj))
+    except (TypeError, ValueError):
+        return "(...)"
+    sig = re.sub(r" at 0x[0-9a-fA-F]+", "", sig)
+    # annotations are strings here (from __future__ import annotations): unquote them
+    sig = re.sub(r"(: |-> )\"'([^\"]*)'\"", r"\1\2", sig)
+    return re.sub(r"(: |-> )'([^']*)'", r"\1\2", sig)
+
+
+def _public(module) -> list[str]:
+    names = getattr(module, "__all__", None)
+    if names is None:
+        names = [n for n, o in vars(module).items() if not n.startswith("_")
+                 and (inspect.isclass(o) or inspect.isfunction(o))
+                 and getattr(o, "__module__", "") == module.__name__]
+    return [n for n in names if inspect.isclass(getattr(module, n, None))
+            or inspect.isfunction(getattr(module, n, None))]
+
+
+def api_page() -> str:
+    """The public classes and functions of :data:`API_MODULES`: signature and the first
+    paragraph of each docstring (the docstrings are the full reference)."""
+    import importlib
+
+    lines = [HEADER.format(source="the docstrings of the modules listed"),
+             "# Python API\n\n",
+             "The classes and functions a user programs against, with their signatures and "
+             "the first paragraph of their docstrings; the whole docstring (`help(...)` in "
+             "Python) is the full reference. Signs and units everywhere: "
+             "`vehicle/conventions.py`. Worked scripts: `examples/` "
+             "([getting_started.md](../getting_started.md)).\n\n"]
+    for name in API_MODULES:
+        module = importlib.import_module(name)
+        lines.append(f"## `{name}`\n\n{_first_paragraph(module)}\n\n")
+        for attr in _public(module):
+            obj = getattr(module, attr)
+            kind = "class" if inspect.isclass(obj) else "def"
+            lines.append(f"### {kind} `{attr}{_signature(obj)}`\n\n")
+            text = _first_paragraph(obj)
+            if text and not (inspect.isclass(obj) and text.startswith(f"{attr}(")):
+                lines.append(text + "\n\n")
+            if inspect.isclass(obj):
+                methods = [(m, f) for m, f in vars(obj).items() if not m.startswith("_")
+                           and (inspect.isfunction(f) or isinstance(f, (classmethod,
+                                                                        staticmethod,
+                                                                        property)))]
+                for m, f in methods:
+                    fn = f.fget if isinstance(f, property) else getattr(f, "__func__", f)
+                    sig = "" if isinstance(f, property) else _signature(fn)
+                    first = _first_paragraph(fn)
+                    lines.append(f"* `{m}{sig}`" + (f": {first}" if first else "") + "\n")
+                if methods:
+                    lines.append("\n")
+    return "".join(lines).rstrip() + "\n"
+
+
 # ---------------------------------------------------------------------------- the pages --
 PAGES = {
+    "api.md": api_page,
     "shipped.md": shipped_page,
     "vehicle_file.md": vehicle_file_page,
     "scenario_file.md": scenario_file_page,
