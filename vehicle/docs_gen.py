@@ -23,7 +23,13 @@ Where each page's facts come from (nothing here restates a number of the code):
   ``vehicle.simulate`` records is listed, whoever added it), their units
   (:data:`vehicle.results.UNITS`), their definitions (the bullet of the
   :mod:`vehicle.results` docstring that names each one) and their ISO 8855 terms
-  (:data:`ISO8855`, the only list kept here).
+  (:data:`ISO8855`, the only list kept here);
+* ``shipped.md``: the presets, scenarios and sweeps, as their files describe themselves;
+* ``api.md``: the public classes and functions of :data:`API_MODULES` (their ``__all__``, or
+  what they define), each signature and the first paragraph of its docstring.
+
+Nothing here depends on what ran before in the process (a tyre registered by a test or a
+user is left out of the reference): the pages are the same in any test worker.
 """
 from __future__ import annotations
 
