@@ -1,0 +1,327 @@
+"""dm_control ``Physics`` of one car on a road, with the project's tyre pipeline.
+
+:class:`VehiclePhysics` is a :class:`dm_control.mujoco.Physics` on the MjModel and MjData
+of a :class:`vehicle.simulate.Simulation` (the MjSpec-built physics variant of the car,
+vehicle.build), so everything the library builds -- bodies, joints, the tyre pipeline's
+tables, the design start state -- is the one a scenario run uses.
+
+The tyre callback
+-----------------
+The tyre forces come from MuJoCo's process-wide ``mjcb_control`` (vehicle.callbacks). This
+physics installs it around each call that evaluates the dynamics, in try/finally
+(``callbacks.installed``): :meth:`step` (all ``nstep`` substeps of one control step inside
+one installation), :meth:`forward`, :meth:`reset_to`. Between calls nothing of this
+environment is installed, so an environment that lives across calls never leaks the
+callback, never needs ``close()`` to restore it, and coexists with simulations run in
+between (each call routes by MjData address). Cost: one install/remove per control step,
+a few microseconds against a control step of 10-20 physics steps (bench/bench_suite.py).
+
+Commands
+--------
+:meth:`set_command` writes the car's command row in ``MjData.userdata`` (the tyre
+pipeline's ``cmd``, vehicle.contact ``CM_*``): the bicycle-equivalent road-wheel angle
+[rad], the drive torque [N m] and the brake torque [N m], ramped linearly from the
+previous command to the new one over ``ramp`` seconds (as ``Simulation.run`` ramps
+between a driver's samples), then held. The kernel applies the car's own limits (steer
+angle, torque, power) and splits (Ackermann, drive layout, brake balance).
+
+Named accessors
+---------------
+SI units and the signs of vehicle.conventions (ISO 8855): :meth:`speed`,
+:meth:`forward_velocity`, :meth:`lateral_velocity` (CG velocity in the intermediate frame),
+:meth:`yaw_rate`, :meth:`side_slip`, :meth:`roll`, :meth:`pitch`, :meth:`yaw`,
+:meth:`position` (the sprung CG), per corner in ``vehicle.conventions.CORNERS`` order
+:meth:`suspension_travel` (bump positive) and :meth:`tyre_loads` (Fz >= 0), and
+:meth:`seat_velocity` (the driver's seat point, vehicle.comfort.SeatPoint). The values are
+those of the state after the last step (dm_control's legacy step ends with ``mj_step1``,
+which also evaluates the tyres at that state).
+
+Drawing
+-------
+The physics variant has no geoms (vehicle.build). :meth:`render` draws the visual variant
+of the same car and road (render.scene.build_render_model: same bodies and joints in the
+same order, plus the shell, wheels, lanes and any cones) posed at this state; camera -1
+is a chase camera behind the car.
+"""
+from __future__ import annotations
+
+import math
+import types
+
+import mujoco
+import numpy as np
+from dm_control.mujoco import engine
+from dm_control.mujoco import wrapper
+from dm_control.rl import control
+
+from vehicle import callbacks
+from vehicle.comfort import SeatPoint
+from vehicle.contact import (CM_BRAKE0, CM_BRAKE1, CM_DRIVE0, CM_DRIVE1, CM_STEER0,
+                             CM_STEER1, CM_T0, CM_T1, DG_FLAG, O_FZ)
+from vehicle.road import Road
+from vehicle.simulate import Simulation, make_car
+
+CHASE_CAMERA = "suite_chase"
+#: chase camera offset from the car's CG in its trackcom frame (world-aligned) [m]
+CHASE_OFFSET = (-9.0, -3.0, 3.5)
+
+
+class VehiclePhysics(engine.Physics):
+    """One car on a road; build with :meth:`build` (see the module docstring)."""
+
+    @classmethod
+    def build(cls, vehicle="sedan", road: Road | None = None, timestep: float = 0.001,
+              overrides=None, cones=()) -> "VehiclePhysics":
+        """The physics of ``vehicle`` (a preset name, VehicleParams or CarSpec, with
+        ``overrides``) on ``road`` at ``timestep`` [s]; ``cones`` [(x, y)] are drawn."""
+        sim = Simulation(make_car(vehicle, overrides), road, timestep)
+        # the kernel's plausible-travel bounds (a run installs them; pipeline_for does too)
+        sim.pipeline_for(sim.data)
+        obj = cls.__new__(cls)
+        obj._attach(sim, tuple(tuple(map(float, c)) for c in cones))
+        engine.Physics.__init__(obj, wrapper.MjData(sim.data))
+        return obj
+
+    def _attach(self, sim: Simulation, cones) -> None:
+        self.simulation = sim
+        self._raw = sim.data
+        self._pipe = sim.pipeline
+        self._cones = cones
+        ci = sim._index[0]
+        self._ci = ci
+        self.car = sim.cars[0]
+        self.params = ci.params
+        self._q = ci.free_qpos
+        self._v = ci.free_dof
+        self._chassis = ci.chassis
+        self._root = ci.root
+        self._susp_qpos = np.asarray(ci.susp_qpos, dtype=int)
+        self._susp_scale = np.asarray(ci.susp_scale, dtype=float)
+        self._seat = SeatPoint().body_offset(ci.params)
+        self._render = None
+
+    # ------------------------------------------------------------------ dynamics calls --
+    def step(self, nstep: int = 1) -> None:
+        """``nstep`` physics steps with the tyre callback installed (module docstring);
+        raises dm_control's PhysicsError on a MuJoCo warning or on the tyre kernel's
+        plausibility flag (vehicle.contact, "Plausibility")."""
+        with callbacks.installed(self._raw, self._pipe):
+            super().step(nstep)
+        mujoco.mj_subtreeVel(self._raw.model, self._raw)
+        if self._pipe.diag[DG_FLAG] != 0.0:
+            raise control.PhysicsError(
+                f"the tyre kernel flagged an implausible state at t = {self._raw.time:.4f} s "
+                "(vehicle.contact, Plausibility); the episode cannot go on")
+
+    def forward(self) -> None:
+        with callbacks.installed(self._raw, self._pipe):
+            super().forward()
+        mujoco.mj_subtreeVel(self._raw.model, self._raw)
+
+    def after_reset(self) -> None:
+        # dm_control disables actuation here; the car's actuators are its brakes, steer
+        # servos and tyre states, which must act even at the first instant
+        self.forward()
+
+    def reset(self, keyframe_id=None) -> None:
+        """Back to the design state at rest (keyframes: the model has none)."""
+        if keyframe_id is not None:
+            raise ValueError("the car's model has no keyframes: use reset_to")
+        self.reset_to(0.0)
+
+    def reset_to(self, speed: float, x: float = 0.0, y: float = 0.0, yaw: float = 0.0,
+                 command=(0.0, None, 0.0)) -> None:
+        """The design state rolling at ``speed`` [m/s] from (x, y) [m] heading ``yaw``
+        [rad] (on a level road), the tyres' slips settled for ``command`` = (steer [rad],
+        drive [N m] or None for the torque that holds the speed, brake [N m]), which
+        becomes the command the next ramp starts from."""
+        sim = self.simulation
+        sim.reset(speeds=speed, x0=x)
+        d = self._raw
+        if y or yaw:
+            if sim.road.grade:
+                raise ValueError("reset_to: a lateral offset or yaw on a graded road is not "
+                                 "supported")
+            q, v = self._q, self._v
+            d.qpos[q + 1] += y
+            d.qpos[q + 3:q + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+            vx = d.qvel[v]
+            d.qvel[v:v + 2] = (vx * math.cos(yaw), vx * math.sin(yaw))
+            self.forward()
+        steer, drive, brake = command
+        if drive is None:
+            drive = sim._observations()[0]["road_load_torque"]
+        # the slips at their steady values for the first command (Simulation's own rule)
+        sim._settle_slips(np.array([[steer, drive, brake]], dtype=float))
+        self._pipe.diag[:] = 0.0
+        self.set_command(steer, drive, brake, 0.0)
+
+    # ----------------------------------------------------------------------- commands --
+    def set_command(self, steer: float, drive: float, brake: float, ramp: float) -> None:
+        """Road-wheel angle [rad], drive and brake torque [N m], ramped from the present
+        command over ``ramp`` [s] (0: at once), then held."""
+        row = self._pipe.cmd[0]
+        t = self._raw.time
+        row[CM_STEER0], row[CM_DRIVE0], row[CM_BRAKE0] = \
+            (row[CM_STEER1], row[CM_DRIVE1], row[CM_BRAKE1]) if ramp > 0 else \
+            (steer, drive, brake)
+        row[CM_STEER1], row[CM_DRIVE1], row[CM_BRAKE1] = steer, drive, brake
+        row[CM_T0], row[CM_T1] = t, t + ramp
+
+    def set_control(self, control_) -> None:
+        """dm_control's interface: ``(steer [rad], drive [N m], brake [N m])`` at once."""
+        steer, drive, brake = (float(v) for v in control_)
+        self.set_command(steer, drive, brake, 0.0)
+
+    def command(self) -> tuple[float, float, float]:
+        """The command being ramped to: (steer [rad], drive [N m], brake [N m])."""
+        row = self._pipe.cmd[0]
+        return float(row[CM_STEER1]), float(row[CM_DRIVE1]), float(row[CM_BRAKE1])
+
+    # ---------------------------------------------------------------------- accessors --
+    def time(self) -> float:
+        return float(self._raw.time)
+
+    def position(self) -> np.ndarray:
+        """(x, y, z) of the sprung CG [m], earth axes."""
+        q = self._q
+        return self._raw.qpos[q:q + 3].copy()
+
+    def _quat(self):
+        q = self._q
+        return self._raw.qpos[q + 3:q + 7]
+
+    def yaw(self) -> float:
+        w, x, y, z = self._quat()
+        return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+    def pitch(self) -> float:
+        """Pitch angle [rad], positive nose down (ISO 8855)."""
+        w, x, y, z = self._quat()
+        return math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+
+    def roll(self) -> float:
+        """Roll angle [rad], positive right side down (ISO 8855)."""
+        w, x, y, z = self._quat()
+        return math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+
+    def _planar_velocity(self) -> tuple[float, float]:
+        v = self._raw.subtree_linvel[self._root]
+        psi = self.yaw()
+        c, s = math.cos(psi), math.sin(psi)
+        return c * v[0] + s * v[1], -s * v[0] + c * v[1]
+
+    def forward_velocity(self) -> float:
+        """v_x of the car's CG in the intermediate frame [m/s]."""
+        return self._planar_velocity()[0]
+
+    def lateral_velocity(self) -> float:
+        """v_y of the car's CG in the intermediate frame [m/s], positive to the left."""
+        return self._planar_velocity()[1]
+
+    def speed(self) -> float:
+        """Horizontal speed of the car's CG [m/s]."""
+        v = self._raw.subtree_linvel[self._root]
+        return math.hypot(v[0], v[1])
+
+    def yaw_rate(self) -> float:
+        """Angular velocity about the earth z axis [rad/s], positive turning left."""
+        return float(self._raw.cvel[self._chassis][2])
+
+    def side_slip(self) -> float:
+        """Body side-slip angle atan2(v_y, v_x) of the CG [rad]."""
+        vx, vy = self._planar_velocity()
+        return math.atan2(vy, max(vx, 1e-9))
+
+    def suspension_travel(self) -> np.ndarray:
+        """(4,) wheel travel per corner (fl, fr, rl, rr) [m], bump positive."""
+        return self._raw.qpos[self._susp_qpos] * self._susp_scale
+
+    def tyre_loads(self) -> np.ndarray:
+        """(4,) tyre normal loads Fz per corner (fl, fr, rl, rr) [N]."""
+        return self._pipe.out[:, O_FZ].copy()
+
+    def seat_velocity(self) -> np.ndarray:
+        """(3,) velocity of the driver's seat point (vehicle.comfort.SeatPoint), earth
+        axes [m/s]: v_cg + omega x (R r)."""
+        d, v = self._raw, self._v
+        R = d.xmat[self._chassis].reshape(3, 3)
+        arm = R @ self._seat
+        w = R @ d.qvel[v + 3:v + 6]
+        return d.qvel[v:v + 3] + np.cross(w, arm)
+
+    def body_rotation(self) -> np.ndarray:
+        """(3, 3) rotation of the car body, body to earth axes."""
+        return self._raw.xmat[self._chassis].reshape(3, 3).copy()
+
+    def driver_observation(self) -> dict:
+        """What a vehicle.drivers.Driver observes (Simulation's observation of the car)."""
+        return self.simulation._observations()[0]
+
+    # -------------------------------------------------------------------------- copies --
+    def copy(self, share_model: bool = False) -> "VehiclePhysics":
+        """A new physics of the same car and road (its own model, data and tyre pipeline)
+        in this state."""
+        sim = self.simulation
+        other = VehiclePhysics.build(self.car, sim.road, sim.model.opt.timestep,
+                                     cones=self._cones)
+        d = other._raw
+        for name in ("qpos", "qvel", "act", "userdata"):
+            getattr(d, name)[:] = getattr(self._raw, name)
+        d.time = self._raw.time
+        other.forward()
+        return other
+
+    # ------------------------------------------------------------------------- drawing --
+    def _render_physics(self) -> engine.Physics:
+        if self._render is None:
+            from vehicle.render.scene import build_render_model
+            from vehicle.simulate import _road_meta
+
+            sim = self.simulation
+            shim = types.SimpleNamespace(meta={
+                "vehicle": self.params.raw, "road": _road_meta(sim.road),
+                "car_name": self.car.name, "timestep": sim.model.opt.timestep})
+            rm = build_render_model(shim, cones=list(self._cones), max_width=640,
+                                    max_height=480)
+            chassis = rm.spec.body(f"{self.car.name}/chassis")
+            chassis.add_camera(name=CHASE_CAMERA, pos=list(CHASE_OFFSET),
+                               mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+                               xyaxes=_look_axes(CHASE_OFFSET))
+            model = rm.spec.compile()
+            if model.nq != self._raw.model.nq or model.na != self._raw.model.na:
+                raise RuntimeError("the drawn model's state layout differs from the physics "
+                                   "model's (vehicle.build variants out of step)")
+            self._render = engine.Physics(wrapper.MjData(mujoco.MjData(model)))
+        return self._render
+
+    def render(self, height=240, width=320, camera_id=-1, **kw):
+        """An RGB (or depth / segmentation) image of the car at this state, drawn from the
+        visual variant of its model (module docstring); ``camera_id`` -1 is the chase
+        camera, otherwise a camera of the drawn model (e.g. ``"car/driver"``)."""
+        rp = self._render_physics()
+        d, src = rp.data.ptr, self._raw
+        d.qpos[:] = src.qpos
+        d.qvel[:] = src.qvel
+        d.time = src.time
+        mujoco.mj_kinematics(rp.model.ptr, d)
+        mujoco.mj_comPos(rp.model.ptr, d)
+        mujoco.mj_camlight(rp.model.ptr, d)
+        cam = CHASE_CAMERA if camera_id == -1 else camera_id
+        return rp.render(height=height, width=width, camera_id=cam, **kw)
+
+    def free(self) -> None:
+        if self._render is not None:
+            self._render.free()
+            self._render = None
+        super().free()
+
+
+def _look_axes(offset) -> list[float]:
+    """Camera xyaxes looking from ``offset`` towards the origin (z up in the picture)."""
+    fwd = -np.asarray(offset, dtype=float)
+    fwd /= np.linalg.norm(fwd)
+    right = np.cross(fwd, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, fwd)
+    return list(right) + list(up)
