@@ -1,0 +1,242 @@
+"""What every vehicle task shares: the action, the start of an episode, path and comfort
+observations.
+
+Action (``steer``, ``drive``, ``brake``), normalised, shape (3,):
+
+* ``steer`` in [-1, 1]: the bicycle-equivalent road-wheel angle as a fraction of the car's
+  ``steering.max_road_wheel_angle`` (positive left, vehicle.conventions);
+* ``drive`` in [0, 1]: drive torque at the wheels as a fraction of ``driveline.max_torque``
+  (the kernel also applies ``driveline.max_power``);
+* ``brake`` in [0, 1]: total brake torque as a fraction of ``brakes.max_torque``.
+
+Each action is ramped linearly from the previous one over the task's control timestep
+(VehiclePhysics.set_command), the way ``Simulation.run`` ramps a driver's commands, so a
+policy's step changes reach the steering servo and tyres without a jump. Actions outside
+the bounds are clipped.
+
+An episode starts at the task's speed, from x = 0, with a seeded random lateral offset,
+heading and speed (``Task.random``: the same seed gives the same episode), the tyre slips
+settled for the drive torque that holds the start speed.
+
+Rewards are per control step in [0, 1] (dm_control.utils.rewards.tolerance factors);
+a failed episode (off the course, a cone struck) ends with discount 0.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from dm_control.rl import control
+from dm_env import specs
+
+from vehicle import comfort
+from vehicle.conventions import GRAVITY
+
+ACTION_NAMES = ("steer", "drive", "brake")
+#: ISO 2631-1:1997 Annex C: below 0.315 m/s^2 "not uncomfortable", up to 1 m/s^2 "fairly
+#: uncomfortable" at most: the comfort factor is 1 below the first, 0.1 at the second
+COMFORT_BOUND = 0.315
+COMFORT_MARGIN = 1.0 - COMFORT_BOUND
+RUNNING_RMS_TIME = 1.0     # s, the running r.m.s. time constant of ISO 2631-1 6.3.1
+
+
+def action_scale(params) -> np.ndarray:
+    """(3,) the SI value of a full action: steer [rad], drive [N m], brake [N m]."""
+    return np.array([params["steering.max_road_wheel_angle"], params["driveline.max_torque"],
+                     params["brakes.max_torque"]])
+
+
+class VehicleTask(control.Task):
+    """A task on a :class:`vehicle.suite.physics.VehiclePhysics` (module docstring).
+
+    Subclasses set ``control_timestep`` [s], ``start_speed`` [m/s] and implement
+    ``get_observation``, ``get_reward``, ``observation_spec`` and may extend
+    ``get_termination``."""
+
+    control_timestep = 0.02
+    start_speed = 20.0
+    #: seeded start spread: lateral offset [m], heading [rad], speed (fraction)
+    start_spread = (0.1, 0.01, 0.02)
+
+    def __init__(self, random=None):
+        """``random``: a seed (int), a numpy RandomState, or None (a fresh seed)."""
+        if not isinstance(random, np.random.RandomState):
+            random = np.random.RandomState(random)
+        self._random = random
+        self._scale = None
+        self.failed = False
+
+    # --------------------------------------------------------------------------- action --
+    def action_spec(self, physics):
+        return specs.BoundedArray((3,), np.float64, minimum=[-1.0, 0.0, 0.0],
+                                  maximum=[1.0, 1.0, 1.0], name=",".join(ACTION_NAMES))
+
+    def _action_scale(self, physics) -> np.ndarray:
+        if self._scale is None:
+            self._scale = action_scale(physics.params)
+        return self._scale
+
+    def before_step(self, action, physics):
+        a = np.asarray(action, dtype=float)
+        if a.shape != (3,) or not np.all(np.isfinite(a)):
+            raise ValueError(f"action {a!r:.80}: expected 3 finite numbers (steer, drive, "
+                             "brake)")
+        s = self._action_scale(physics)
+        physics.set_command(s[0] * min(max(a[0], -1.0), 1.0), s[1] * min(max(a[1], 0.0), 1.0),
+                            s[2] * min(max(a[2], 0.0), 1.0), self.control_timestep)
+
+    def action_from_command(self, physics, steer: float, drive: float, brake: float
+                            ) -> np.ndarray:
+        """The normalised action of a command in SI units (clipped to the bounds)."""
+        s = self._action_scale(physics)
+        return np.array([min(max(steer / s[0], -1.0), 1.0), min(max(drive / s[1], 0.0), 1.0),
+                         min(max(brake / s[2], 0.0), 1.0)])
+
+    # -------------------------------------------------------------------------- episode --
+    def initialize_episode(self, physics):
+        dy, dpsi, dv = self.start_spread
+        r = self.random
+        y = r.uniform(-dy, dy)
+        yaw = r.uniform(-dpsi, dpsi)
+        v = self.start_speed * (1.0 + r.uniform(-dv, dv))
+        physics.reset_to(v, 0.0, y, yaw)
+        self.failed = False
+
+    @property
+    def random(self) -> np.random.RandomState:
+        """The task's random state (the episode's start)."""
+        return self._random
+
+    def after_step(self, physics):
+        pass
+
+    def get_termination(self, physics):
+        if self.failed:
+            return 0.0
+        return None
+
+    def shipped_driver(self, physics):
+        """The project's own driver for this task (a vehicle.drivers.Driver), the baseline
+        a policy is compared with."""
+        raise NotImplementedError
+
+
+def car_observations(physics) -> dict:
+    """Observations every task gives, SI units: ``velocity`` (v_x, v_y of the CG in the
+    intermediate frame), ``yaw_rate``, ``side_slip``, ``roll_pitch`` (roll, pitch),
+    ``travel`` and ``tyre_loads`` per corner (fl, fr, rl, rr)."""
+    vx, vy = physics._planar_velocity()
+    return {"velocity": np.array([vx, vy]), "yaw_rate": np.array([physics.yaw_rate()]),
+            "side_slip": np.array([math.atan2(vy, max(vx, 1e-9))]),
+            "roll_pitch": np.array([physics.roll(), physics.pitch()]),
+            "travel": physics.suspension_travel(), "tyre_loads": physics.tyre_loads()}
+
+
+def car_observation_spec() -> dict:
+    shapes = {"velocity": 2, "yaw_rate": 1, "side_slip": 1, "roll_pitch": 2, "travel": 4,
+              "tyre_loads": 4}
+    return {k: specs.Array((n,), np.float64, name=k) for k, n in shapes.items()}
+
+
+class PathTracker:
+    """Where the car is relative to a vehicle.drivers.ReferencePath.
+
+    :meth:`update` projects the sprung CG on the path (keeping the last arc length as the
+    search hint) and returns (s, e, heading error): arc length [m], lateral offset of the CG
+    [m] (positive left of the path) and the car's heading minus the path's [rad].
+    :meth:`preview` gives the path points ``distances`` [m] ahead of the CG's projection in
+    the car's horizontal frame, shape (n, 2) (x forward, y left)."""
+
+    def __init__(self, path, distances=(5.0, 10.0, 20.0, 30.0)):
+        self.path = path
+        self.distances = tuple(float(d) for d in distances)
+        self.reset()
+
+    def reset(self) -> None:
+        self._hint = None
+        self.s = self.e = self.heading_error = 0.0
+
+    def update(self, physics):
+        x, y = physics._raw.qpos[physics._q:physics._q + 2]
+        s, e, h, _ = self.path.project(float(x), float(y), self._hint)
+        self._hint = s
+        psi = physics.yaw()
+        self.s, self.e = s, e
+        self.heading_error = math.atan2(math.sin(psi - h), math.cos(psi - h))
+        self._pose = (float(x), float(y), psi)
+        return s, e, self.heading_error
+
+    def preview(self) -> np.ndarray:
+        x, y, psi = self._pose
+        c, sn = math.cos(psi), math.sin(psi)
+        out = np.empty((len(self.distances), 2))
+        for i, d in enumerate(self.distances):
+            px, py, _, _ = self.path.point(self.s + d)
+            dx, dy = px - x, py - y
+            out[i, 0] = c * dx + sn * dy
+            out[i, 1] = -sn * dx + c * dy
+        return out
+
+
+class SeatComfort:
+    """ISO 2631-1 whole-body vibration at the driver's seat, streamed at the control rate.
+
+    Every control step (``update``): the seat point's acceleration over the step from its
+    velocities (VehiclePhysics.seat_velocity: a = dv / dt, the step's mean, which
+    attenuates 8 Hz by 1 % at 100 Hz), turned into what a seat accelerometer reads, body
+    axes R^T (a - g) less the static 1 g on z; each axis weighted causally with
+    vehicle.comfort's discrete ISO 2631 filters (Wd on x and y, Wk on z, the prewarped
+    bilinear sections of ``comfort.digital_sos`` at the control rate); the running r.m.s.
+    with the exponential time constant of 1 s (ISO 2631-1 6.3.1); the total a_v = the root
+    sum of squares of the three axes (multiplying factors k = 1, the comfort assessment of
+    ISO 2631-1 8.2.3). ``episode_a_w`` is the whole-episode r.m.s. of each weighted axis."""
+
+    def __init__(self, dt: float):
+        fs = 1.0 / dt
+        wd, wk = comfort.digital_sos("Wd", fs), comfort.digital_sos("Wk", fs)
+        n = max(len(wd), len(wk))
+        ident = np.array([1.0, 0.0, 0.0, 1.0, 0.0, 0.0])
+
+        def pad(sos):
+            return np.vstack([sos] + [ident] * (n - len(sos)))
+
+        sos = np.stack([pad(wd), pad(wd), pad(wk)], axis=1)      # (section, axis, 6)
+        self._b = [(s[:, 0].copy(), s[:, 1].copy(), s[:, 2].copy()) for s in sos]
+        self._a = [(s[:, 4].copy(), s[:, 5].copy()) for s in sos]
+        self.dt = dt
+        self._decay = math.exp(-dt / RUNNING_RMS_TIME)
+        self._g = np.array([0.0, 0.0, GRAVITY])
+        self.reset(None)
+
+    def reset(self, physics) -> None:
+        n = len(self._b)
+        self._z1 = [np.zeros(3) for _ in range(n)]
+        self._z2 = [np.zeros(3) for _ in range(n)]
+        self._ms = np.zeros(3)
+        self._sum = np.zeros(3)
+        self._n = 0
+        self.a_v = 0.0
+        self._v = physics.seat_velocity() if physics is not None else None
+
+    def update(self, physics) -> float:
+        """Advance one control step; returns the running total a_v [m/s^2]."""
+        v = physics.seat_velocity()
+        a = (v - self._v) / self.dt
+        self._v = v
+        x = physics._raw.xmat[physics._chassis].reshape(3, 3).T @ (a + self._g) - self._g
+        for (b0, b1, b2), (a1, a2), z1, z2 in zip(self._b, self._a, self._z1, self._z2):
+            y = b0 * x + z1
+            z1[:] = b1 * x - a1 * y + z2
+            z2[:] = b2 * x - a2 * y
+            x = y
+        self._ms = self._decay * self._ms + (1.0 - self._decay) * x * x
+        self._sum += x * x
+        self._n += 1
+        self.a_v = math.sqrt(float(self._ms.sum()))
+        return self.a_v
+
+    @property
+    def episode_a_w(self) -> np.ndarray:
+        """(3,) whole-episode r.m.s. of the weighted x, y, z seat accelerations [m/s^2]."""
+        return np.sqrt(self._sum / max(self._n, 1))
+
