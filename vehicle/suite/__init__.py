@@ -67,7 +67,7 @@ def lane_change(vehicle=None, overrides=None, random=None, environment_kwargs=No
 
 @_register("path_following", time_limit=15.0)
 def path_following(vehicle="sedan", overrides=None, random=None, environment_kwargs=None,
-                   speed: float = 25.0):
+                   speed: float = 30.0):
     """Path following at ``speed`` [m/s] (vehicle.suite.tasks)."""
     from vehicle.road import Road
 

@@ -5,14 +5,15 @@ vehicle.suite.base. Rewards per control step lie in [0, 1].
 ``lane_change`` (scenarios/iso3888_1_80kmh.toml: its road, course, speed and driver)
     Through the ISO 3888-1 cones at 80 km/h (vehicle.manoeuvres.iso3888: the track for the
     car's width and its designed reference line). Reward: tracking of the reference line
-    (1 within 0.1 m, 0.1 at 0.6 m) times speed holding (1 within 1 m/s of the entry speed,
+    (1 on it, 0.1 at 0.5 m off, Gaussian) times speed holding (1 within 1 m/s of the entry speed,
     0.1 at 6 m/s off). A cone strike by the body footprint (iso3888.clearances) ends the
     episode with discount 0; leaving the track 10 m past its exit ends it with discount 1.
     Control at 50 Hz.
 
-``path_following`` (a 6 m wide double curve, repeated, at 90 km/h)
+``path_following`` (a 6 m wide double curve, repeated, at 108 km/h)
     The line y = 3 (1 - cos(2 pi (x - 30) / 120)) m beyond a 30 m run-in, three periods:
-    peak curvature 3 (2 pi / 120)^2 = 8.2e-3 1/m, a lateral acceleration of 0.52 g at 25 m/s.
+    peak curvature 3 (2 pi / 120)^2 = 8.2e-3 1/m, a lateral acceleration of 0.75 g at 30 m/s
+    (the sedan's tyres well beyond their linear range).
     Reward: tracking (1 within 0.1 m, 0.1 at 1.1 m) times speed holding (as above). More
     than 2.5 m off the line ends the episode with discount 0. Control at 50 Hz.
 
@@ -108,6 +109,7 @@ class LaneChange(_PathTask):
     """ISO 3888-1 double lane change (module docstring)."""
 
     control_timestep = 0.02
+    track_bound = 0.0
     scenario = "iso3888_1_80kmh"
 
     def __init__(self, scenario, params, random=None):

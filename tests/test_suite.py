@@ -1,0 +1,261 @@
+"""The dm_control suite of vehicle tasks (vehicle.suite), over every registered task as
+dm_control's own suite tests do, plus the physics behind it checked against closed forms
+and against the library's own run loop."""
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+from dm_control.rl import control
+
+from vehicle import callbacks, suite
+from vehicle.conventions import GRAVITY
+from vehicle.suite import policies
+
+_ENVS: dict = {}
+
+
+def env_of(name: str):
+    """One environment per task and test process (building compiles the model)."""
+    if name not in _ENVS:
+        _ENVS[name] = suite.load(name, random=0)
+    return _ENVS[name]
+
+
+def _random_actions(env, n: int, seed: int) -> np.ndarray:
+    spec = env.action_spec()
+    return np.random.RandomState(seed).uniform(spec.minimum, spec.maximum, (n, 3))
+
+
+def test_all_tasks_are_registered():
+    assert set(suite.ALL_TASKS) == {"lane_change", "path_following", "hump_speed",
+                                    "split_hump"}
+    with pytest.raises(ValueError, match="valid tasks are lane_change"):
+        suite.load("no_such_task")
+
+
+@pytest.mark.parametrize("name", suite.ALL_TASKS)
+def test_environment_type_and_action_spec(name):
+    env = env_of(name)
+    assert isinstance(env, control.Environment)
+    assert isinstance(env.physics, suite.VehiclePhysics)
+    spec = env.action_spec()
+    assert spec.shape == (3,) and spec.name == "steer,drive,brake"
+    np.testing.assert_array_equal(spec.minimum, [-1.0, 0.0, 0.0])
+    np.testing.assert_array_equal(spec.maximum, [1.0, 1.0, 1.0])
+    assert 0.005 <= env.control_timestep() <= 0.05
+
+
+@pytest.mark.parametrize("name", suite.ALL_TASKS)
+def test_observation_spec_matches_observations(name):
+    env = env_of(name)
+    spec = env.observation_spec()
+    ts = env.reset()
+    for action in _random_actions(env, 5, seed=1):
+        assert set(ts.observation) == set(spec)
+        for key, value in ts.observation.items():
+            spec[key].validate(value)
+            assert np.all(np.isfinite(value)), key
+        ts = env.step(action)
+
+
+@pytest.mark.parametrize("name", suite.ALL_TASKS)
+def test_same_seed_same_episode(name):
+    """Two environments of one seed give the same episode bit for bit; another seed starts
+    elsewhere."""
+    a, b, c = (suite.load(name, random=s) for s in (11, 11, 12))
+    actions = _random_actions(a, 40, seed=3)
+    ta, tb, tc = a.reset(), b.reset(), c.reset()
+    assert not np.array_equal(ta.observation["path_offset"], tc.observation["path_offset"])
+    for act in actions:
+        ta, tb = a.step(act), b.step(act)
+        for key in ta.observation:
+            np.testing.assert_array_equal(ta.observation[key], tb.observation[key])
+        assert ta.reward == tb.reward
+        if ta.last():
+            break
+    np.testing.assert_array_equal(a.physics.data.qpos, b.physics.data.qpos)
+
+
+@pytest.mark.parametrize("name", suite.ALL_TASKS)
+def test_random_policy_rewards_in_bounds_and_no_mujoco_warning(name):
+    """A random policy for 150 control steps (new episodes as they end): every reward in
+    [0, 1], no MuJoCo warning, and the tyre callback never left installed."""
+    env = env_of(name)
+    ts = env.reset()
+    previous = mujoco.get_mjcb_control()
+    for action in _random_actions(env, 150, seed=5):
+        ts = env.step(action)
+        if ts.reward is not None:
+            assert 0.0 <= ts.reward <= 1.0
+        assert callbacks.active_routes() == 0
+        assert not env.physics.data.warning.number.any(), env.physics.data.warning.number
+    assert mujoco.get_mjcb_control() is previous
+
+
+@pytest.mark.parametrize("name", suite.ALL_TASKS)
+def test_pixels_show_the_car(name):
+    """physics.render draws the car (its shell covers pixels of the segmentation) at a
+    small size, and the picture follows the state."""
+    env = env_of(name)
+    env.reset()
+    physics = env.physics
+    rgb = physics.render(height=48, width=64)
+    assert rgb.shape == (48, 64, 3) and rgb.dtype == np.uint8
+    assert rgb.std() > 1.0
+    seg = physics.render(height=48, width=64, segmentation=True)
+    rm = physics._render_physics()
+    shell = mujoco.mj_name2id(rm.model.ptr, mujoco.mjtObj.mjOBJ_GEOM, "car/shell")
+    assert (seg[..., 0] == shell).sum() > 20
+    # the driver's camera (fixed to the body) sees the bonnet: a picture that differs
+    assert not np.array_equal(physics.render(48, 64, camera_id="car/driver"), rgb)
+
+
+def test_tyre_loads_at_rest_carry_the_weight():
+    """At the design state the four tyre loads carry the car's weight (m g, 0.1 %) and the
+    suspension sits at its design travel (0 within 1 mm)."""
+    physics = env_of("path_following").physics
+    physics.reset_to(0.0)
+    mass = physics.simulation._index[0].mass
+    assert physics.tyre_loads().sum() == pytest.approx(mass * GRAVITY, rel=1e-3)
+    np.testing.assert_allclose(physics.suspension_travel(), 0.0, atol=1e-3)
+    assert physics.speed() == 0.0 and physics.roll() == 0.0 and physics.pitch() == 0.0
+
+
+def test_left_steer_signs_and_steady_yaw_rate():
+    """A small constant left steer at 20 m/s (vehicle.conventions): positive yaw rate,
+    right side down (roll > 0), outer (right) tyres loaded more, rear side-slip of the
+    sign of a left turn; the steady yaw rate is the linear bicycle's
+    r = v delta / (L + K v^2) (vehicle.derived understeer gradient K) within 4 % (the
+    tyres at 0.06 g are linear; the steering servo's compliance and the transient tyre
+    settle in 3 s)."""
+    from vehicle.derived import derive
+
+    env = suite.load("path_following", random=0, speed=20.0)
+    physics, task = env.physics, env.task
+    task.start_spread = (0.0, 0.0, 0.0)
+    env.reset()
+    p = physics.params
+    delta = 0.01
+    drive = physics.driver_observation()["road_load_torque"]
+    action = task.action_from_command(physics, delta, drive, 0.0)
+    for _ in range(150):
+        env.step(action)
+    v = physics.forward_velocity()
+    k_us = derive(p, physics.car.tyre).understeer_gradient
+    expected = v * delta / (p.wheelbase + k_us * v * v)
+    assert physics.yaw_rate() == pytest.approx(expected, rel=0.04)
+    assert physics.roll() > 0.0
+    fz = physics.tyre_loads()
+    assert fz[1] > fz[0] and fz[3] > fz[2]
+    assert physics.speed() == pytest.approx(math.hypot(v, physics.lateral_velocity()))
+
+
+def test_environment_matches_the_run_loop():
+    """The shipped lane-change driver stepped through the environment follows the same
+    trajectory as Simulation.run with that driver sampling at the control rate (same
+    ramps between samples): within 2 cm and 0.01 m/s over the run (the two differ only in
+    the first 20 ms, where the run loop starts from the driver's first command and the
+    environment from the torque that holds the start speed)."""
+    from vehicle.scenario import load_scenario
+    from vehicle.simulate import Simulation, make_car
+
+    env = suite.load("lane_change", random=0)
+    env.task.start_spread = (0.0, 0.0, 0.0)
+    policy = policies.shipped_policy(env)
+    ts = env.reset()
+    xs, ys, vs = [], [], []
+    for _ in range(300):
+        ts = env.step(policy(ts))
+        x, y, _ = env.physics.position()
+        xs.append(x), ys.append(y), vs.append(env.physics.speed())
+        if ts.last():
+            break
+    sc = load_scenario("iso3888_1_80kmh")
+    sim = Simulation(make_car(sc.vehicle()), sc.road, sc.timestep)
+    sim.reset(speeds=sc.initial_speed)
+    r = sim.run(len(xs) * 0.02, sc.driver(), output_dt=0.02)
+    np.testing.assert_allclose(xs, r["x"][1:], atol=0.02)
+    np.testing.assert_allclose(ys, r["y"][1:], atol=0.02)
+    np.testing.assert_allclose(vs, r["speed"][1:], atol=0.01)
+    assert np.ptp(ys) > 3.0   # it did change lanes
+
+
+def test_streamed_seat_comfort_matches_the_offline_iso2631():
+    """hump_speed's streamed seat vibration (100 Hz, step-mean accelerations, prewarped
+    bilinear Wk) against vehicle.comfort offline on the same drive recorded at 2 ms
+    (seat_acceleration, the exact analogue Wk by FFT): the episode a_w of the vertical
+    axis within 10 %."""
+    from vehicle import comfort
+    from vehicle.simulate import Simulation, make_car
+
+    env = suite.load("hump_speed", random=0)
+    task = env.task
+    task.start_spread = (0.0, 0.0, 0.0)
+    policy = policies.shipped_policy(env)
+    ts = env.reset()
+    n = 0
+    while not ts.last():
+        ts = env.step(policy(ts))
+        n += 1
+    streamed = task.comfort.episode_a_w
+    sim = Simulation(make_car(env.physics.params), task.road, 0.001)
+    sim.reset(speeds=task.start_speed)
+    res = sim.run(n * task.control_timestep, task.shipped_driver(env.physics),
+                  output_dt=0.002)
+    kin = comfort.seat_acceleration(res, sim)
+    offline = comfort.evaluate(kin["az"], kin["fs"], "Wk", method="fft").a_w
+    assert offline > 0.2      # the humps are felt
+    assert streamed[2] == pytest.approx(offline, rel=0.10)
+
+
+def test_comfort_filter_streams_as_the_batch_filter():
+    """SeatComfort's per-step filter equals scipy's sosfilt of vehicle.comfort's sections
+    on the same samples (a 4 Hz vertical sine plus a 1.5 Hz lateral one, 100 Hz)."""
+    from types import SimpleNamespace
+
+    from vehicle import comfort
+    from vehicle.suite.base import SeatComfort
+
+    dt = 0.01
+    t = np.arange(400) * dt
+    az = 0.8 * np.sin(2 * np.pi * 4.0 * t)
+    ay = 0.3 * np.sin(2 * np.pi * 1.5 * t)
+    vel = np.stack([np.zeros_like(t), np.cumsum(ay) * dt, np.cumsum(az) * dt], axis=1)
+    vel = np.vstack([np.zeros(3), vel])
+    state = {"k": 0}
+    fake = SimpleNamespace(seat_velocity=lambda: vel[state["k"]].copy(), _chassis=0,
+                           _raw=SimpleNamespace(xmat=np.eye(3).reshape(1, 9)))
+    sc = SeatComfort(dt)
+    sc.reset(fake)
+    for k in range(1, len(vel)):
+        state["k"] = k
+        sc.update(fake)
+    expect_z = comfort.rms(comfort.weight(az, 1 / dt, "Wk"))
+    expect_y = comfort.rms(comfort.weight(ay, 1 / dt, "Wd"))
+    assert sc.episode_a_w[2] == pytest.approx(expect_z, rel=1e-9)
+    assert sc.episode_a_w[1] == pytest.approx(expect_y, rel=1e-9)
+
+
+def test_bad_actions_are_refused():
+    env = env_of("split_hump")
+    env.reset()
+    with pytest.raises(ValueError, match="3 finite numbers"):
+        env.step([0.0, float("nan"), 0.0])
+    with pytest.raises(ValueError, match="3 finite numbers"):
+        env.step([0.0, 0.5])
+
+
+def test_copy_steps_as_the_original():
+    env = env_of("path_following")
+    env.reset()
+    for a in _random_actions(env, 10, seed=2):
+        env.step(a)
+    twin = env.physics.copy()
+    np.testing.assert_array_equal(twin.data.qpos, env.physics.data.qpos)
+    for p in (env.physics, twin):
+        p.set_command(0.05, 500.0, 0.0, 0.02)
+        p.step(20)
+    np.testing.assert_allclose(twin.data.qpos, env.physics.data.qpos, atol=1e-12)
