@@ -187,7 +187,7 @@ def test_streamed_seat_comfort_matches_the_offline_iso2631():
     """hump_speed's streamed seat vibration (100 Hz, step-mean accelerations, prewarped
     bilinear Wk) against vehicle.comfort offline on the same drive recorded at 2 ms
     (seat_acceleration, the exact analogue Wk by FFT): the episode a_w of the vertical
-    axis within 10 %."""
+    axis within 5 % (measured: 0.4 %)."""
     from vehicle import comfort
     from vehicle.simulate import Simulation, make_car
 
@@ -208,7 +208,7 @@ def test_streamed_seat_comfort_matches_the_offline_iso2631():
     kin = comfort.seat_acceleration(res, sim)
     offline = comfort.evaluate(kin["az"], kin["fs"], "Wk", method="fft").a_w
     assert offline > 0.2      # the humps are felt
-    assert streamed[2] == pytest.approx(offline, rel=0.10)
+    assert streamed[2] == pytest.approx(offline, rel=0.05)
 
 
 def test_comfort_filter_streams_as_the_batch_filter():
@@ -259,3 +259,36 @@ def test_copy_steps_as_the_original():
         p.set_command(0.05, 500.0, 0.0, 0.02)
         p.step(20)
     np.testing.assert_allclose(twin.data.qpos, env.physics.data.qpos, atol=1e-12)
+
+
+def test_callback_held_for_a_block_gives_the_same_episode():
+    """Stepping inside ``physics.callback_held()`` (one installation for the block) gives
+    the episode of per-step installation; the route exists in the block only."""
+    a, b = suite.load("hump_speed", random=4), suite.load("hump_speed", random=4)
+    actions = _random_actions(a, 30, seed=8)
+    a.reset(), b.reset()
+    with b.physics.callback_held():
+        assert callbacks.active_routes() == 1
+        for act in actions:
+            ta, tb = a.step(act), b.step(act)
+            np.testing.assert_array_equal(ta.observation["travel"], tb.observation["travel"])
+            assert ta.reward == tb.reward
+    assert callbacks.active_routes() == 0
+
+
+def test_rollover_ends_the_episode_with_discount_zero():
+    """Full-lock steering reversed every 0.8 s at 108 km/h with full drive rolls the sedan
+    over (no rollover guard): the tyre kernel flags the state (a wheel centre at the road)
+    and the episode ends there, discount 0 and reward 0, instead of raising; the next step
+    starts a new episode."""
+    env = suite.load("path_following", random=0, environment_kwargs={"time_limit": 30.0})
+    env.task.off_course = math.inf
+    ts, k = env.reset(), 0
+    while not ts.last():
+        ts = env.step([1.0 if (k // 40) % 2 == 0 else -1.0, 1.0, 0.0])
+        k += 1
+    assert k < 1500 and ts.discount == 0.0 and ts.reward == 0.0
+    assert "Plausibility" in env.physics.implausible
+    assert abs(env.physics.roll()) > math.radians(60)
+    assert env.step([0.0, 0.0, 0.0]).first()
+    assert env.physics.implausible is None

@@ -50,6 +50,7 @@ def _scenario(name: str):
 
 
 def _environment(physics, task, time_limit, environment_kwargs):
+    physics.raise_on_implausible = False     # the task ends the episode (vehicle.suite.base)
     kw = {"time_limit": time_limit, "control_timestep": task.control_timestep}
     kw.update(environment_kwargs or {})
     return control.Environment(physics, task, **kw)

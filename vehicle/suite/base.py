@@ -19,7 +19,9 @@ heading and speed (``Task.random``: the same seed gives the same episode), the t
 settled for the drive torque that holds the start speed.
 
 Rewards are per control step in [0, 1] (dm_control.utils.rewards.tolerance factors);
-a failed episode (off the course, a cone struck) ends with discount 0.
+a failed episode (off the course, a cone struck, or a state the tyre kernel flags as
+implausible -- a car rolled over or spun beyond the model's range; its reward 0) ends with
+discount 0.
 """
 from __future__ import annotations
 
@@ -110,8 +112,17 @@ class VehicleTask(control.Task):
     def after_step(self, physics):
         pass
 
+    def get_reward(self, physics):
+        """The step's reward in [0, 1]; 0 once the state has left the plausible range."""
+        if physics.implausible is not None:
+            return 0.0
+        return self.reward(physics)
+
+    def reward(self, physics) -> float:  # pragma: no cover - interface
+        raise NotImplementedError
+
     def get_termination(self, physics):
-        if self.failed:
+        if self.failed or physics.implausible is not None:
             return 0.0
         return None
 
@@ -148,8 +159,14 @@ class PathTracker:
     the car's horizontal frame, shape (n, 2) (x forward, y left)."""
 
     def __init__(self, path, distances=(5.0, 10.0, 20.0, 30.0)):
+        from vehicle.drivers import Polyline
+
         self.path = path
         self.distances = tuple(float(d) for d in distances)
+        self._d = np.asarray(self.distances)
+        # a Polyline's points ahead by one interpolation per axis (its own point() per
+        # distance otherwise); inside its ends, where point() interpolates the same arrays
+        self._polyline = isinstance(path, Polyline)
         self.reset()
 
     def reset(self) -> None:
@@ -169,13 +186,15 @@ class PathTracker:
     def preview(self) -> np.ndarray:
         x, y, psi = self._pose
         c, sn = math.cos(psi), math.sin(psi)
-        out = np.empty((len(self.distances), 2))
-        for i, d in enumerate(self.distances):
-            px, py, _, _ = self.path.point(self.s + d)
-            dx, dy = px - x, py - y
-            out[i, 0] = c * dx + sn * dy
-            out[i, 1] = -sn * dx + c * dy
-        return out
+        s = self.s + self._d
+        p = self.path
+        if self._polyline and len(s) and 0.0 < s.min() and s.max() < p.length:
+            dx = np.interp(s, p.s, p.x) - x
+            dy = np.interp(s, p.s, p.y) - y
+        else:
+            pts = np.array([p.point(v)[:2] for v in s]).reshape(-1, 2)
+            dx, dy = pts[:, 0] - x, pts[:, 1] - y
+        return np.column_stack([c * dx + sn * dy, -sn * dx + c * dy])
 
 
 class SeatComfort:

@@ -13,8 +13,11 @@ physics installs it around each call that evaluates the dynamics, in try/finally
 one installation), :meth:`forward`, :meth:`reset_to`. Between calls nothing of this
 environment is installed, so an environment that lives across calls never leaks the
 callback, never needs ``close()`` to restore it, and coexists with simulations run in
-between (each call routes by MjData address). Cost: one install/remove per control step,
-a few microseconds against a control step of 10-20 physics steps (bench/bench_suite.py).
+between (each call routes by MjData address). Cost: one install and removal per control
+step, measured at about 6 physics steps' worth (bench/bench_suite.py). Where that matters
+(training, tuning: many episodes in a row), :meth:`callback_held` keeps it installed for a
+block -- ``with env.physics.callback_held(): ...`` -- still removed in ``finally``; the
+calls inside it do not install again.
 
 Commands
 --------
@@ -45,6 +48,7 @@ is a chase camera behind the car.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import types
 
@@ -57,7 +61,8 @@ from dm_control.rl import control
 from vehicle import callbacks
 from vehicle.comfort import SeatPoint
 from vehicle.contact import (CM_BRAKE0, CM_BRAKE1, CM_DRIVE0, CM_DRIVE1, CM_STEER0,
-                             CM_STEER1, CM_T0, CM_T1, DG_FLAG, O_FZ)
+                             CM_STEER1, CM_T0, CM_T1, DG_FLAG, DG_LIMIT, DG_QUANTITY,
+                             DG_TIME, DG_VALUE, O_FZ, QUANTITIES)
 from vehicle.road import Road
 from vehicle.simulate import Simulation, make_car
 
@@ -99,22 +104,63 @@ class VehiclePhysics(engine.Physics):
         self._susp_scale = np.asarray(ci.susp_scale, dtype=float)
         self._seat = SeatPoint().body_offset(ci.params)
         self._render = None
+        self._held = None     # the ExitStack of a callback_held block
+        #: why the tyre kernel stopped the run (its plausibility flag), None while plausible
+        self.implausible = None
+        #: raise PhysicsError on the flag (dm_control's way); the suite's tasks end the
+        #: episode instead (discount 0)
+        self.raise_on_implausible = True
+
+    @contextlib.contextmanager
+    def callback_held(self):
+        """Keep the tyre callback installed for the block (module docstring)."""
+        if self._held is not None:          # nested: the outer block holds it
+            yield self
+            return
+        self._held = contextlib.ExitStack()
+        try:
+            self._held.enter_context(callbacks.installed(self._raw, self._pipe))
+            yield self
+        finally:
+            stack, self._held = self._held, None
+            stack.close()
+
+    @contextlib.contextmanager
+    def _hold_suspended(self):
+        """Inside a held block, remove the installation for the block (Simulation's reset
+        installs its own) and install it again after, still closed by the block's
+        ``finally``."""
+        if self._held is None:
+            yield
+            return
+        self._held.close()
+        try:
+            yield
+        finally:
+            self._held = contextlib.ExitStack()
+            self._held.enter_context(callbacks.installed(self._raw, self._pipe))
 
     # ------------------------------------------------------------------ dynamics calls --
     def step(self, nstep: int = 1) -> None:
         """``nstep`` physics steps with the tyre callback installed (module docstring);
         raises dm_control's PhysicsError on a MuJoCo warning or on the tyre kernel's
         plausibility flag (vehicle.contact, "Plausibility")."""
-        with callbacks.installed(self._raw, self._pipe):
+        if self.implausible is not None:
+            raise control.PhysicsError(f"{self.implausible}: reset first")
+        with self.callback_held():
             super().step(nstep)
         mujoco.mj_subtreeVel(self._raw.model, self._raw)
-        if self._pipe.diag[DG_FLAG] != 0.0:
-            raise control.PhysicsError(
-                f"the tyre kernel flagged an implausible state at t = {self._raw.time:.4f} s "
-                "(vehicle.contact, Plausibility); the episode cannot go on")
+        diag = self._pipe.diag
+        if diag[DG_FLAG] != 0.0:
+            self.implausible = (
+                f"the tyre kernel flagged {QUANTITIES[int(diag[DG_QUANTITY])]} "
+                f"{diag[DG_VALUE]:.4g} beyond its plausible limit {diag[DG_LIMIT]:.4g} at "
+                f"t = {diag[DG_TIME]:.4f} s (vehicle.contact, Plausibility)")
+            if self.raise_on_implausible:
+                raise control.PhysicsError(self.implausible)
 
     def forward(self) -> None:
-        with callbacks.installed(self._raw, self._pipe):
+        with self.callback_held():
             super().forward()
         mujoco.mj_subtreeVel(self._raw.model, self._raw)
 
@@ -135,6 +181,11 @@ class VehiclePhysics(engine.Physics):
         [rad] (on a level road), the tyres' slips settled for ``command`` = (steer [rad],
         drive [N m] or None for the torque that holds the speed, brake [N m]), which
         becomes the command the next ramp starts from."""
+        with self._hold_suspended():
+            self._reset_to(speed, x, y, yaw, command)
+        self.implausible = None
+
+    def _reset_to(self, speed, x, y, yaw, command) -> None:
         sim = self.simulation
         sim.reset(speeds=speed, x0=x)
         d = self._raw
@@ -147,7 +198,7 @@ class VehiclePhysics(engine.Physics):
             d.qpos[q + 3:q + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
             vx = d.qvel[v]
             d.qvel[v:v + 2] = (vx * math.cos(yaw), vx * math.sin(yaw))
-            self.forward()
+            sim._forward()
         steer, drive, brake = command
         if drive is None:
             drive = sim._observations()[0]["road_load_torque"]

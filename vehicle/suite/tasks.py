@@ -95,7 +95,7 @@ class _PathTask(VehicleTask):
                     path_preview=_spec(2 * len(self.tracker.distances), "path_preview"))
         return spec
 
-    def get_reward(self, physics):
+    def reward(self, physics):
         track = rewards.tolerance(self.tracker.e, (-self.track_bound, self.track_bound),
                                   margin=self.track_margin)
         return float(track) * _speed_factor(physics.forward_velocity(), self.start_speed)
@@ -143,7 +143,7 @@ class LaneChange(_PathTask):
             self.failed = True
 
     def get_termination(self, physics):
-        if self.failed:
+        if self.failed or physics.implausible is not None:
             return 0.0
         if physics._raw.qpos[physics._q] > self.track.exit_x + 10.0:
             return 1.0
@@ -234,7 +234,7 @@ class _RideTask(VehicleTask):
                     next_hump=_spec(2, "next_hump"), seat_a_v=_spec(1, "seat_a_v"))
         return spec
 
-    def get_reward(self, physics):
+    def reward(self, physics):
         r = _speed_factor(physics.forward_velocity(), self.start_speed, self.speed_bound,
                           self.speed_margin)
         r *= float(rewards.tolerance(self.comfort.a_v, (0.0, COMFORT_BOUND),
