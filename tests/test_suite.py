@@ -292,3 +292,17 @@ def test_rollover_ends_the_episode_with_discount_zero():
     assert abs(env.physics.roll()) > math.radians(60)
     assert env.step([0.0, 0.0, 0.0]).first()
     assert env.physics.implausible is None
+
+
+def test_reward_factor_is_dm_controls_tolerance():
+    """base.tolerance (scalar) gives dm_control's rewards.tolerance (Gaussian, 0.1 at the
+    margin) to 1e-12, inside, outside on both sides, and with no margin."""
+    from dm_control.utils import rewards
+
+    from vehicle.suite.base import tolerance
+
+    for x in np.linspace(-3.0, 3.0, 61):
+        for lo, hi, margin in ((-0.5, 0.5, 1.0), (0.0, 0.0, 0.5), (0.0, 0.315, 0.685),
+                               (-1.0, 1.0, 0.0)):
+            expect = float(rewards.tolerance(x, (lo, hi), margin=margin))
+            assert tolerance(x, lo, hi, margin) == pytest.approx(expect, abs=1e-12)

@@ -42,6 +42,22 @@ COMFORT_MARGIN = 1.0 - COMFORT_BOUND
 RUNNING_RMS_TIME = 1.0     # s, the running r.m.s. time constant of ISO 2631-1 6.3.1
 
 
+_GAUSS = math.sqrt(-2.0 * math.log(0.1))
+
+
+def tolerance(x: float, lo: float, hi: float, margin: float) -> float:
+    """dm_control.utils.rewards.tolerance(x, (lo, hi), margin) with its default Gaussian
+    sigmoid (1 inside the bounds, 0.1 at ``margin`` outside), in scalar math: the same
+    numbers without numpy's per-call cost on the per-step path."""
+    d = (lo - x) if x < lo else ((x - hi) if x > hi else 0.0)
+    if d == 0.0:
+        return 1.0
+    if margin <= 0.0:
+        return 0.0
+    z = d / margin * _GAUSS
+    return math.exp(-0.5 * z * z)
+
+
 def action_scale(params) -> np.ndarray:
     """(3,) the SI value of a full action: steer [rad], drive [N m], brake [N m]."""
     return np.array([params["steering.max_road_wheel_angle"], params["driveline.max_torque"],

@@ -1,6 +1,7 @@
 """The vehicle tasks: ISO 3888-1 lane change, path following at speed, speed tracking over
 humps, the split hump. Shared parts (action, start, path and comfort observations):
-vehicle.suite.base. Rewards per control step lie in [0, 1].
+vehicle.suite.base. Rewards per control step lie in [0, 1] (products of
+base.tolerance factors, dm_control's Gaussian tolerance).
 
 ``lane_change`` (scenarios/iso3888_1_80kmh.toml: its road, course, speed and driver)
     Through the ISO 3888-1 cones at 80 km/h (vehicle.manoeuvres.iso3888: the track for the
@@ -38,14 +39,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from dm_control.utils import rewards
 from dm_env import specs
 
 from vehicle.drivers import Constant, Driver, PathFollower, Polyline, SpeedPI
 from vehicle.manoeuvres import iso3888
 from vehicle.road import Feature, Road
 from vehicle.suite.base import (COMFORT_BOUND, COMFORT_MARGIN, PathTracker, SeatComfort,
-                                VehicleTask, car_observation_spec, car_observations)
+                                VehicleTask, car_observation_spec, car_observations,
+                                tolerance)
 
 SPEED_BOUND, SPEED_MARGIN = 1.0, 5.0       # m/s: speed factor 1 within, 0.1 at bound + margin
 
@@ -56,7 +57,7 @@ def _spec(n, name):
 
 def _speed_factor(v: float, target: float, bound: float = SPEED_BOUND,
                   margin: float = SPEED_MARGIN) -> float:
-    return float(rewards.tolerance(v - target, (-bound, bound), margin=margin))
+    return tolerance(v - target, -bound, bound, margin)
 
 
 class _PathTask(VehicleTask):
@@ -96,9 +97,9 @@ class _PathTask(VehicleTask):
         return spec
 
     def reward(self, physics):
-        track = rewards.tolerance(self.tracker.e, (-self.track_bound, self.track_bound),
-                                  margin=self.track_margin)
-        return float(track) * _speed_factor(physics.forward_velocity(), self.start_speed)
+        track = tolerance(self.tracker.e, -self.track_bound, self.track_bound,
+                          self.track_margin)
+        return track * _speed_factor(physics.forward_velocity(), self.start_speed)
 
     def shipped_driver(self, physics):
         return Driver(PathFollower.for_vehicle(physics.params, self.path, method="stanley"),
@@ -237,11 +238,10 @@ class _RideTask(VehicleTask):
     def reward(self, physics):
         r = _speed_factor(physics.forward_velocity(), self.start_speed, self.speed_bound,
                           self.speed_margin)
-        r *= float(rewards.tolerance(self.comfort.a_v, (0.0, COMFORT_BOUND),
-                                     margin=COMFORT_MARGIN))
+        r *= tolerance(self.comfort.a_v, 0.0, COMFORT_BOUND, COMFORT_MARGIN)
         if self.lane_bound is not None:
-            r *= float(rewards.tolerance(self.tracker.e, (-self.lane_bound, self.lane_bound),
-                                         margin=self.lane_margin))
+            r *= tolerance(self.tracker.e, -self.lane_bound, self.lane_bound,
+                           self.lane_margin)
         return r
 
     def shipped_driver(self, physics):
