@@ -153,34 +153,51 @@ def test_left_steer_signs_and_steady_yaw_rate():
     assert physics.speed() == pytest.approx(math.hypot(v, physics.lateral_velocity()))
 
 
+#: accessor -> (the run's channel, absolute tolerance) for the run-loop comparison
+_ACCESSORS = ("speed", "yaw_rate", "side_slip", "roll", "pitch", "yaw")
+
+
 def test_environment_matches_the_run_loop():
     """The shipped lane-change driver stepped through the environment follows the same
     trajectory as Simulation.run with that driver sampling at the control rate (same
-    ramps between samples): within 2 cm and 0.01 m/s over the run (the two differ only in
-    the first 20 ms, where the run loop starts from the driver's first command and the
-    environment from the torque that holds the start speed)."""
+    ramps between samples), and every accessor reads what the run's channel of that name
+    records (vehicle.simulate._channels, computed apart), to 1e-9 (measured: 1e-14, the
+    same arithmetic): the driver's first command at the start (straight, the PI's torque
+    that holds the speed) is the environment's start command, so the two runs are one."""
+    from vehicle.conventions import CORNERS
     from vehicle.scenario import load_scenario
     from vehicle.simulate import Simulation, make_car
 
     env = suite.load("lane_change", random=0)
     env.task.start_spread = (0.0, 0.0, 0.0)
+    physics = env.physics
     policy = policies.shipped_policy(env)
     ts = env.reset()
-    xs, ys, vs = [], [], []
+    got = {k: [] for k in _ACCESSORS + ("position", "travel", "fz")}
     for _ in range(300):
         ts = env.step(policy(ts))
-        x, y, _ = env.physics.position()
-        xs.append(x), ys.append(y), vs.append(env.physics.speed())
+        for k in _ACCESSORS:
+            got[k].append(getattr(physics, k)())
+        got["position"].append(physics.position())
+        got["travel"].append(physics.suspension_travel())
+        got["fz"].append(physics.tyre_loads())
         if ts.last():
             break
     sc = load_scenario("iso3888_1_80kmh")
     sim = Simulation(make_car(sc.vehicle()), sc.road, sc.timestep)
     sim.reset(speeds=sc.initial_speed)
-    r = sim.run(len(xs) * 0.02, sc.driver(), output_dt=0.02)
-    np.testing.assert_allclose(xs, r["x"][1:], atol=0.02)
-    np.testing.assert_allclose(ys, r["y"][1:], atol=0.02)
-    np.testing.assert_allclose(vs, r["speed"][1:], atol=0.01)
-    assert np.ptp(ys) > 3.0   # it did change lanes
+    r = sim.run(len(got["speed"]) * 0.02, sc.driver(), output_dt=0.02)
+    pos = np.array(got["position"])
+    np.testing.assert_allclose(pos[:, 0], r["x"][1:], atol=1e-9)
+    np.testing.assert_allclose(pos[:, 1], r["y"][1:], atol=1e-9)
+    for k in _ACCESSORS:
+        np.testing.assert_allclose(got[k], r[k][1:], atol=1e-9, err_msg=k)
+    travel, fz = np.array(got["travel"]), np.array(got["fz"])
+    for i, c in enumerate(CORNERS):
+        np.testing.assert_allclose(travel[:, i], r[f"travel_{c}"][1:], atol=1e-9)
+        np.testing.assert_allclose(fz[:, i], r[f"fz_{c}"][1:], rtol=1e-9)
+    assert np.ptp(pos[:, 1]) > 3.0                  # it did change lanes
+    assert np.max(np.abs(got["yaw_rate"])) > 0.2    # and turned
 
 
 def test_streamed_seat_comfort_matches_the_offline_iso2631():
@@ -306,3 +323,16 @@ def test_reward_factor_is_dm_controls_tolerance():
                                (-1.0, 1.0, 0.0)):
             expect = float(rewards.tolerance(x, (lo, hi), margin=margin))
             assert tolerance(x, lo, hi, margin) == pytest.approx(expect, abs=1e-12)
+
+
+def test_flat_observation_and_keyword_loading():
+    """dm_control's flat_observation concatenates the observation dict; task keywords
+    (here another preset and a speed) reach the task."""
+    env = suite.load("path_following", task_kwargs={"vehicle": "compact", "speed": 22.0},
+                     environment_kwargs={"flat_observation": True}, random=1)
+    ts = env.reset()
+    flat = ts.observation["observations"]
+    n = sum(int(np.prod(s.shape)) for s in env.task.observation_spec(env.physics).values())
+    assert flat.shape == (n,) and np.all(np.isfinite(flat))
+    assert env.physics.params.raw["meta"]["name"] == "compact"
+    assert env.physics.speed() == pytest.approx(22.0, rel=0.021)
