@@ -56,9 +56,7 @@ def tune(budget: int = 20, seed: int = 0, time_limit: float | None = None,
 
     def score(policy) -> float:
         env.task.random.seed(seed)      # every trial drives the same episode
-        # the tyre callback installed once per episode, not once per control step
-        with env.physics.callback_held():
-            return episode_return(env, policy)["return"]
+        return episode_return(env, policy)["return"]
 
     shipped = score(shipped_policy(env))
     best = {name: v[0] for name, v in GAINS.items()}

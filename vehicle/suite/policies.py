@@ -43,12 +43,14 @@ def random_policy(env, seed: int = 0):
 
 def episode_return(env, policy, max_steps: int | None = None) -> dict:
     """Run one episode of ``policy`` from ``env.reset()``: its ``return`` (sum of rewards),
-    ``steps``, ``discount`` of the last step (0: failed) and ``rewards``."""
-    ts = env.reset()
+    ``steps``, ``discount`` of the last step (0: failed) and ``rewards``. The tyre callback
+    is held for the episode (VehiclePhysics.callback_held), not installed per step."""
     rewards = []
-    while not ts.last() and (max_steps is None or len(rewards) < max_steps):
-        ts = env.step(policy(ts))
-        rewards.append(ts.reward)
+    with env.physics.callback_held():
+        ts = env.reset()
+        while not ts.last() and (max_steps is None or len(rewards) < max_steps):
+            ts = env.step(policy(ts))
+            rewards.append(ts.reward)
     return {"return": float(np.sum(rewards)), "steps": len(rewards),
             "discount": None if not ts.last() else float(ts.discount),
             "rewards": np.asarray(rewards)}
