@@ -336,3 +336,31 @@ def test_flat_observation_and_keyword_loading():
     assert flat.shape == (n,) and np.all(np.isfinite(flat))
     assert env.physics.params.raw["meta"]["name"] == "compact"
     assert env.physics.speed() == pytest.approx(22.0, rel=0.021)
+
+
+@pytest.mark.parametrize("name", suite.ALL_TASKS)
+def test_observation_arrays_dont_share_memory_and_starts_are_random(name):
+    """As dm_control's suite tests: consecutive observations are separate arrays (a
+    policy may keep them), and two consecutive resets of one environment start apart."""
+    env = env_of(name)
+    first = env.reset()
+    second = env.step(np.zeros(3))
+    for key, value in first.observation.items():
+        assert not np.may_share_memory(value, second.observation[key]), key
+    again = env.reset()
+    assert any(not np.array_equal(first.observation[k], again.observation[k])
+               for k in first.observation)
+
+
+@pytest.mark.parametrize("name", suite.ALL_TASKS)
+def test_model_components_have_names(name):
+    """As dm_control's suite tests: every body, joint, tendon, actuator, hfield and geom
+    of the physics model is named (named access by physics.named)."""
+    m = env_of(name).physics.model.ptr
+    for kind, count in ((mujoco.mjtObj.mjOBJ_BODY, m.nbody), (mujoco.mjtObj.mjOBJ_JOINT,
+                        m.njnt), (mujoco.mjtObj.mjOBJ_TENDON, m.ntendon),
+                        (mujoco.mjtObj.mjOBJ_ACTUATOR, m.nu),
+                        (mujoco.mjtObj.mjOBJ_HFIELD, m.nhfield),
+                        (mujoco.mjtObj.mjOBJ_GEOM, m.ngeom)):
+        for i in range(count):
+            assert mujoco.mj_id2name(m, kind, i), (kind, i)
