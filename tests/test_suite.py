@@ -364,3 +364,19 @@ def test_model_components_have_names(name):
                         (mujoco.mjtObj.mjOBJ_GEOM, m.ngeom)):
         for i in range(count):
             assert mujoco.mj_id2name(m, kind, i), (kind, i)
+
+
+@pytest.mark.parametrize("preset", ["compact", "van"])
+@pytest.mark.parametrize("name", suite.ALL_TASKS)
+def test_every_preset_drives_every_task(name, preset):
+    """Each shipped preset loads each task (the lane-change track built for its own width)
+    and its shipped driver runs 25 control steps with rewards in [0, 1]."""
+    env = suite.load(name, vehicle=preset, random=0)
+    assert env.physics.params.raw["meta"]["name"] == preset
+    if name == "lane_change":
+        width = env.physics.params.raw["geometry"]["body_width"]
+        assert env.task.track.lanes[0].width == pytest.approx(1.1 * width + 0.25)
+    policy = policies.shipped_policy(env)
+    out = policies.episode_return(env, policy, max_steps=25)
+    assert out["steps"] == 25
+    assert np.all((out["rewards"] >= 0.0) & (out["rewards"] <= 1.0))

@@ -324,7 +324,14 @@ class VehiclePhysics(engine.Physics):
         return other
 
     # ------------------------------------------------------------------------- drawing --
-    def _render_physics(self) -> engine.Physics:
+    def _render_physics(self, height: int = 0, width: int = 0) -> engine.Physics:
+        """The drawn model's physics, its offscreen buffer at least ``height`` x ``width``
+        (rebuilt larger when a bigger picture is asked for: the buffer is cleared whole
+        every frame, so it is kept no bigger than needed)."""
+        if self._render is not None and (width > self._render_size[0] or
+                                         height > self._render_size[1]):
+            self._render.free()
+            self._render = None
         if self._render is None:
             from vehicle.render.scene import build_render_model
             from vehicle.simulate import _road_meta
@@ -333,8 +340,9 @@ class VehiclePhysics(engine.Physics):
             shim = types.SimpleNamespace(meta={
                 "vehicle": self.params.raw, "road": _road_meta(sim.road),
                 "car_name": self.car.name, "timestep": sim.model.opt.timestep})
-            rm = build_render_model(shim, cones=list(self._cones), max_width=640,
-                                    max_height=480)
+            size = (max(width, 320), max(height, 240))
+            rm = build_render_model(shim, cones=list(self._cones), max_width=size[0],
+                                    max_height=size[1])
             chassis = rm.spec.body(f"{self.car.name}/chassis")
             chassis.add_camera(name=CHASE_CAMERA, pos=list(CHASE_OFFSET),
                                mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
@@ -344,13 +352,14 @@ class VehiclePhysics(engine.Physics):
                 raise RuntimeError("the drawn model's state layout differs from the physics "
                                    "model's (vehicle.build variants out of step)")
             self._render = engine.Physics(wrapper.MjData(mujoco.MjData(model)))
+            self._render_size = size
         return self._render
 
     def render(self, height=240, width=320, camera_id=-1, **kw):
         """An RGB (or depth / segmentation) image of the car at this state, drawn from the
         visual variant of its model (module docstring); ``camera_id`` -1 is the chase
         camera, otherwise a camera of the drawn model (e.g. ``"car/driver"``)."""
-        rp = self._render_physics()
+        rp = self._render_physics(height, width)
         d, src = rp.data.ptr, self._raw
         d.qpos[:] = src.qpos
         d.qvel[:] = src.qvel
