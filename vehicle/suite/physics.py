@@ -36,8 +36,10 @@ SI units and the signs of vehicle.conventions (ISO 8855): :meth:`speed`,
 :meth:`position` (the sprung CG), per corner in ``vehicle.conventions.CORNERS`` order
 :meth:`suspension_travel` (bump positive) and :meth:`tyre_loads` (Fz >= 0), and
 :meth:`seat_velocity` (the driver's seat point, vehicle.comfort.SeatPoint). The values are
-those of the state after the last step (dm_control's legacy step ends with ``mj_step1``,
-which also evaluates the tyres at that state).
+those of the state after the last step (dm_control's legacy step, the Environment's
+default, ends with ``mj_step1``, which also evaluates the tyres at that state; with
+``legacy_step=False`` the velocities and tyre loads lag the positions by one physics
+step).
 
 Drawing
 -------
@@ -147,8 +149,11 @@ class VehiclePhysics(engine.Physics):
         plausibility flag (vehicle.contact, "Plausibility")."""
         if self.implausible is not None:
             raise control.PhysicsError(f"{self.implausible}: reset first")
-        with self.callback_held():
+        if self._held is not None:          # a held block: no context to enter
             super().step(nstep)
+        else:
+            with self.callback_held():
+                super().step(nstep)
         mujoco.mj_subtreeVel(self._raw.model, self._raw)
         diag = self._pipe.diag
         if diag[DG_FLAG] != 0.0:
