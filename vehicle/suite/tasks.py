@@ -6,10 +6,11 @@ base.tolerance factors, dm_control's Gaussian tolerance).
 ``lane_change`` (scenarios/iso3888_1_80kmh.toml: its road, course, speed and driver)
     Through the ISO 3888-1 cones at 80 km/h (vehicle.manoeuvres.iso3888: the track for the
     car's width and its designed reference line). Reward: tracking of the reference line
-    (1 on it, 0.1 at 0.5 m off, Gaussian) times speed holding (1 within 1 m/s of the entry speed,
-    0.1 at 6 m/s off). A cone strike by the body footprint (iso3888.clearances) ends the
-    episode with discount 0; leaving the track 10 m past its exit ends it with discount 1.
-    Control at 50 Hz.
+    (1 on it, 0.1 at 0.5 m off, Gaussian) times speed holding (1 within 1 m/s of the entry
+    speed, 0.1 at 6 m/s off) times cone clearance (1 while the body keeps 0.1 m from every
+    cone, 0.1 when it touches one). A cone strike by the body footprint
+    (iso3888.clearances) ends the episode with discount 0; leaving the track 10 m past its
+    exit ends it with discount 1. Control at 50 Hz.
 
 ``path_following`` (a 6 m wide double curve, repeated, at 108 km/h)
     The line y = 3 (1 - cos(2 pi (x - 30) / 120)) m beyond a 30 m run-in, three periods:
@@ -48,6 +49,7 @@ from vehicle.suite.base import (COMFORT_BOUND, COMFORT_MARGIN, PathTracker, Seat
                                 VehicleTask, car_observation_spec, car_observations,
                                 tolerance)
 
+CONE_BOUND = 0.1        # m: the cone factor is 1 at this clearance or more, 0.1 touching
 SPEED_BOUND, SPEED_MARGIN = 1.0, 5.0       # m/s: speed factor 1 within, 0.1 at bound + margin
 
 
@@ -149,6 +151,10 @@ class LaneChange(_PathTask):
         if physics._raw.qpos[physics._q] > self.track.exit_x + 10.0:
             return 1.0
         return None
+
+    def reward(self, physics):
+        return super().reward(physics) * tolerance(self.clearance, CONE_BOUND, math.inf,
+                                                   CONE_BOUND)
 
     def get_observation(self, physics):
         obs = super().get_observation(physics)
