@@ -5,7 +5,9 @@ commands, observations, reward, termination; the tyre callback installed and rem
 around the control step's ``nstep`` substeps, vehicle.suite.physics), ``physics.step``
 alone (the same substeps, no task), and for the same MjModel a bare ``mj_step`` (the tyre
 callback removed, its forces frozen at their last values: MuJoCo's own cost for this car)
-and ``mj_step`` with the compiled tyre callback installed once. Each figure is printed
+and ``mj_step`` with the compiled tyre callback installed once; the last two rows repeat
+the physics and environment steps inside ``physics.callback_held()`` (installed once for
+the block, the fast path for training). Each figure is printed
 per physics step, as a ratio to the bare step measured in the same round, and as
 environment steps per second; the header gives bench/floor.py's floor car for reference.
 
@@ -51,6 +53,11 @@ def measure(task: str, n: int, rounds: int) -> tuple[Rounds, int]:
         r.add("env", _env_step(env, action, n) / nsub)
         env.reset()
         r.add("physics", _physics_step(physics, nsub, n) / nsub)
+        with physics.callback_held():
+            env.reset()
+            r.add("env_held", _env_step(env, action, n) / nsub)
+            env.reset()
+            r.add("physics_held", _physics_step(physics, nsub, n) / nsub)
         env.reset()
         with callbacks.installed(d, physics.simulation.pipeline):
             t0 = time.perf_counter()
@@ -79,7 +86,9 @@ def main():
         for key, label in (("bare", "bare mj_step, same model"),
                            ("kernel", "mj_step + tyre callback"),
                            ("physics", "VehiclePhysics.step (install per call)"),
-                           ("env", "env.step (task Python included)")):
+                           ("env", "env.step (task Python included)"),
+                           ("physics_held", "VehiclePhysics.step, callback held"),
+                           ("env_held", "env.step, callback held")):
             s = r.seconds(key)
             print(f"{label:<40}{s * 1e6:8.2f}{r.ratio(key, 'bare'):8.2f}"
                   f"{1.0 / (s * nsub):13.0f}")

@@ -380,3 +380,31 @@ def test_every_preset_drives_every_task(name, preset):
     out = policies.episode_return(env, policy, max_steps=25)
     assert out["steps"] == 25
     assert np.all((out["rewards"] >= 0.0) & (out["rewards"] <= 1.0))
+
+
+def test_path_tracker_answers_as_polyline_project():
+    """The tracker's windowed scalar projection and preview give Polyline.project's and
+    Polyline.point's answers (to 1e-9) at every control step of a lane change driven by the
+    shipped driver, and the heading error is the car's yaw less the path's heading."""
+    env = suite.load("lane_change", random=0)
+    task, physics = env.task, env.physics
+    path = task.path
+    policy = policies.shipped_policy(env)
+    ts = env.reset()
+    hint = task.tracker.s
+    for _ in range(300):
+        ts = env.step(policy(ts))
+        x, y, _ = physics.position()
+        s, e, h, _ = path.project(float(x), float(y), hint)
+        hint = s
+        assert task.tracker.s == pytest.approx(s, abs=1e-9)
+        assert task.tracker.e == pytest.approx(e, abs=1e-9)
+        dpsi = math.remainder(physics.yaw() - h, 2 * math.pi)
+        assert task.tracker.heading_error == pytest.approx(dpsi, abs=1e-9)
+        c, sn = math.cos(physics.yaw()), math.sin(physics.yaw())
+        for (px, py), d in zip(task.tracker.preview(), task.tracker.distances):
+            qx, qy, _, _ = path.point(s + d)
+            assert px == pytest.approx(c * (qx - x) + sn * (qy - y), abs=1e-9)
+            assert py == pytest.approx(-sn * (qx - x) + c * (qy - y), abs=1e-9)
+        if ts.last():
+            break

@@ -25,6 +25,7 @@ discount 0.
 """
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -172,45 +173,91 @@ class PathTracker:
     search hint) and returns (s, e, heading error): arc length [m], lateral offset of the CG
     [m] (positive left of the path) and the car's heading minus the path's [rad].
     :meth:`preview` gives the path points ``distances`` [m] ahead of the CG's projection in
-    the car's horizontal frame, shape (n, 2) (x forward, y left)."""
+    the car's horizontal frame, shape (n, 2) (x forward, y left).
+
+    Speed: on a Polyline, ``Polyline.project`` searches 220 segments around its hint with
+    numpy (about as long as the control step's 20 physics steps); the car moves a few
+    segments per control step, so the tracker searches the ``WINDOW`` segments around its
+    hint in scalar arithmetic -- the same nearest point, offset and interpolated heading as
+    ``Polyline.project`` (tested equal) -- and hands over to ``Polyline.project`` at the
+    first update, at the path's end segments and whenever the nearest point lies at the
+    window's edge. Other paths use their own ``project`` and ``point``."""
+
+    WINDOW = (4, 12)      # segments searched behind and ahead of the hint's
 
     def __init__(self, path, distances=(5.0, 10.0, 20.0, 30.0)):
         from vehicle.drivers import Polyline
 
         self.path = path
         self.distances = tuple(float(d) for d in distances)
-        self._d = np.asarray(self.distances)
-        # a Polyline's points ahead by one interpolation per axis (its own point() per
-        # distance otherwise); inside its ends, where point() interpolates the same arrays
-        self._polyline = isinstance(path, Polyline)
+        self._poly = isinstance(path, Polyline)
+        if self._poly:
+            self._xs, self._ys = path.x.tolist(), path.y.tolist()
+            self._ss, self._hs = path.s.tolist(), path.heading.tolist()
+            self._seg_h = path.seg_heading.tolist()
         self.reset()
 
     def reset(self) -> None:
         self._hint = None
         self.s = self.e = self.heading_error = 0.0
 
+    def _project(self, x: float, y: float):
+        """(s, e, heading) of the nearest point (Polyline.project's answer)."""
+        hint = self._hint
+        if not self._poly or hint is None:
+            return self.path.project(x, y, hint)[:3]
+        xs, ys, ss = self._xs, self._ys, self._ss
+        n = len(xs) - 1
+        k = min(max(bisect.bisect_left(ss, hint) - 1, 0), n - 1)
+        lo, hi = max(0, k - self.WINDOW[0]), min(n, k + self.WINDOW[1])
+        best, i, ui = math.inf, lo, 0.0
+        for j in range(lo, hi):
+            x0, y0 = xs[j], ys[j]
+            dx, dy = xs[j + 1] - x0, ys[j + 1] - y0
+            u = ((x - x0) * dx + (y - y0) * dy) / (dx * dx + dy * dy)
+            u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+            d2 = (x0 + u * dx - x) ** 2 + (y0 + u * dy - y) ** 2
+            if d2 < best:
+                best, i, ui = d2, j, u
+        if i == 0 or i == n - 1 or (i == lo and lo > 0) or (i == hi - 1 and hi < n):
+            return self.path.project(x, y, hint)[:3]
+        s = ss[i] + ui * (ss[i + 1] - ss[i])
+        hseg = self._seg_h[i]
+        px = xs[i] + ui * (xs[i + 1] - xs[i])
+        py = ys[i] + ui * (ys[i + 1] - ys[i])
+        e = -(x - px) * math.sin(hseg) + (y - py) * math.cos(hseg)
+        return s, e, self._interp(self._hs, s)
+
+    def _interp(self, values: list, s: float) -> float:
+        """``numpy.interp(s, path.s, values)`` for s inside the path."""
+        ss = self._ss
+        j = min(max(bisect.bisect_right(ss, s) - 1, 0), len(ss) - 2)
+        return values[j] + (values[j + 1] - values[j]) * (s - ss[j]) / (ss[j + 1] - ss[j])
+
     def update(self, physics):
-        x, y = physics._raw.qpos[physics._q:physics._q + 2]
-        s, e, h, _ = self.path.project(float(x), float(y), self._hint)
+        x, y = physics._raw.qpos[physics._q:physics._q + 2].tolist()
+        s, e, h = self._project(x, y)
         self._hint = s
         psi = physics.yaw()
         self.s, self.e = s, e
         self.heading_error = math.atan2(math.sin(psi - h), math.cos(psi - h))
-        self._pose = (float(x), float(y), psi)
+        self._pose = (x, y, psi)
         return s, e, self.heading_error
 
     def preview(self) -> np.ndarray:
         x, y, psi = self._pose
         c, sn = math.cos(psi), math.sin(psi)
-        s = self.s + self._d
-        p = self.path
-        if self._polyline and len(s) and 0.0 < s.min() and s.max() < p.length:
-            dx = np.interp(s, p.s, p.x) - x
-            dy = np.interp(s, p.s, p.y) - y
-        else:
-            pts = np.array([p.point(v)[:2] for v in s]).reshape(-1, 2)
-            dx, dy = pts[:, 0] - x, pts[:, 1] - y
-        return np.column_stack([c * dx + sn * dy, -sn * dx + c * dy])
+        out = np.empty((len(self.distances), 2))
+        for k, d in enumerate(self.distances):
+            s = self.s + d
+            if self._poly and 0.0 < s < self.path.length:
+                px, py = self._interp(self._xs, s), self._interp(self._ys, s)
+            else:
+                px, py = self.path.point(s)[:2]
+            dx, dy = px - x, py - y
+            out[k, 0] = c * dx + sn * dy
+            out[k, 1] = -sn * dx + c * dy
+        return out
 
 
 class SeatComfort:
