@@ -243,7 +243,7 @@ def test_comfort_filter_streams_as_the_batch_filter():
     vel = np.stack([np.zeros_like(t), np.cumsum(ay) * dt, np.cumsum(az) * dt], axis=1)
     vel = np.vstack([np.zeros(3), vel])
     state = {"k": 0}
-    fake = SimpleNamespace(seat_velocity=lambda: vel[state["k"]].copy(), _chassis=0,
+    fake = SimpleNamespace(_seat_velocity=lambda: tuple(vel[state["k"]]), _chassis=0,
                            _raw=SimpleNamespace(xmat=np.eye(3).reshape(1, 9)))
     sc = SeatComfort(dt)
     sc.reset(fake)
@@ -408,3 +408,22 @@ def test_path_tracker_answers_as_polyline_project():
             assert py == pytest.approx(-sn * (qx - x) + c * (qy - y), abs=1e-9)
         if ts.last():
             break
+
+
+def test_seat_velocity_is_vehicle_comforts_point_velocity():
+    """The scalar seat-point velocity equals vehicle.comfort.point_kinematics' (numpy,
+    v_o + R (omega x r)) for the same state, rolling and pitching over the split hump."""
+    from vehicle import comfort
+
+    env = env_of("split_hump")
+    env.reset()
+    physics = env.physics
+    for a in _random_actions(env, 120, seed=4):
+        env.step(a * [0.2, 1.0, 0.0])
+    d, q, v = physics.data, physics._q, physics._v
+    assert abs(d.qvel[v + 3]) + abs(d.qvel[v + 4]) > 1e-3      # it is rotating
+    r = comfort.SeatPoint().body_offset(physics.params)
+    qpos, qvel = np.tile(d.qpos, (3, 1)), np.tile(d.qvel, (3, 1))
+    kin = comfort.point_kinematics(np.arange(3.0), qpos[:, q:q + 3], qpos[:, q + 3:q + 7],
+                                   qvel[:, v:v + 3], qvel[:, v + 3:v + 6], r)
+    np.testing.assert_allclose(physics.seat_velocity(), kin["vel"][0], atol=1e-12)

@@ -153,10 +153,11 @@ def car_observations(physics) -> dict:
     """Observations every task gives, SI units: ``velocity`` (v_x, v_y of the CG in the
     intermediate frame), ``yaw_rate``, ``side_slip``, ``roll_pitch`` (roll, pitch),
     ``travel`` and ``tyre_loads`` per corner (fl, fr, rl, rr)."""
-    vx, vy = physics._planar_velocity()
+    roll, pitch, yaw = physics.euler()
+    vx, vy = physics._planar_velocity(yaw)
     return {"velocity": np.array([vx, vy]), "yaw_rate": np.array([physics.yaw_rate()]),
             "side_slip": np.array([math.atan2(vy, max(vx, 1e-9))]),
-            "roll_pitch": np.array([physics.roll(), physics.pitch()]),
+            "roll_pitch": np.array([roll, pitch]),
             "travel": physics.suspension_travel(), "tyre_loads": physics.tyre_loads()}
 
 
@@ -276,49 +277,51 @@ class SeatComfort:
     def __init__(self, dt: float):
         fs = 1.0 / dt
         wd, wk = comfort.digital_sos("Wd", fs), comfort.digital_sos("Wk", fs)
-        n = max(len(wd), len(wk))
-        ident = np.array([1.0, 0.0, 0.0, 1.0, 0.0, 0.0])
-
-        def pad(sos):
-            return np.vstack([sos] + [ident] * (n - len(sos)))
-
-        sos = np.stack([pad(wd), pad(wd), pad(wk)], axis=1)      # (section, axis, 6)
-        self._b = [(s[:, 0].copy(), s[:, 1].copy(), s[:, 2].copy()) for s in sos]
-        self._a = [(s[:, 4].copy(), s[:, 5].copy()) for s in sos]
+        #: per axis (x, y, z) its sections' (b0, b1, b2, a1, a2)
+        self._sos = [[(b0, b1, b2, a1, a2) for b0, b1, b2, _, a1, a2 in sos.tolist()]
+                     for sos in (wd, wd, wk)]
         self.dt = dt
         self._decay = math.exp(-dt / RUNNING_RMS_TIME)
-        self._g = np.array([0.0, 0.0, GRAVITY])
         self.reset(None)
 
     def reset(self, physics) -> None:
-        n = len(self._b)
-        self._z1 = [np.zeros(3) for _ in range(n)]
-        self._z2 = [np.zeros(3) for _ in range(n)]
-        self._ms = np.zeros(3)
-        self._sum = np.zeros(3)
+        self._z = [[[0.0, 0.0] for _ in axis] for axis in self._sos]
+        self._ms = [0.0, 0.0, 0.0]
+        self._sum = [0.0, 0.0, 0.0]
         self._n = 0
         self.a_v = 0.0
-        self._v = physics.seat_velocity() if physics is not None else None
+        self._v = physics._seat_velocity() if physics is not None else None
 
     def update(self, physics) -> float:
         """Advance one control step; returns the running total a_v [m/s^2]."""
-        v = physics.seat_velocity()
-        a = (v - self._v) / self.dt
+        v = physics._seat_velocity()
+        inv = 1.0 / self.dt
+        a = [(v[i] - self._v[i]) * inv for i in range(3)]
         self._v = v
-        x = physics._raw.xmat[physics._chassis].reshape(3, 3).T @ (a + self._g) - self._g
-        for (b0, b1, b2), (a1, a2), z1, z2 in zip(self._b, self._a, self._z1, self._z2):
-            y = b0 * x + z1
-            z1[:] = b1 * x - a1 * y + z2
-            z2[:] = b2 * x - a2 * y
-            x = y
-        self._ms = self._decay * self._ms + (1.0 - self._decay) * x * x
-        self._sum += x * x
+        a[2] += GRAVITY
+        r = physics._raw.xmat[physics._chassis].tolist()
+        # body axes R^T (a - g), less the static 1 g on z
+        reading = (r[0] * a[0] + r[3] * a[1] + r[6] * a[2],
+                   r[1] * a[0] + r[4] * a[1] + r[7] * a[2],
+                   r[2] * a[0] + r[5] * a[1] + r[8] * a[2] - GRAVITY)
+        decay = self._decay
+        total = 0.0
+        for i in range(3):
+            x = reading[i]
+            for (b0, b1, b2, a1, a2), z in zip(self._sos[i], self._z[i]):
+                y = b0 * x + z[0]
+                z[0] = b1 * x - a1 * y + z[1]
+                z[1] = b2 * x - a2 * y
+                x = y
+            self._ms[i] = decay * self._ms[i] + (1.0 - decay) * x * x
+            self._sum[i] += x * x
+            total += self._ms[i]
         self._n += 1
-        self.a_v = math.sqrt(float(self._ms.sum()))
+        self.a_v = math.sqrt(total)
         return self.a_v
 
     @property
     def episode_a_w(self) -> np.ndarray:
         """(3,) whole-episode r.m.s. of the weighted x, y, z seat accelerations [m/s^2]."""
-        return np.sqrt(self._sum / max(self._n, 1))
+        return np.sqrt(np.array(self._sum) / max(self._n, 1))
 

@@ -104,7 +104,7 @@ class VehiclePhysics(engine.Physics):
         self._root = ci.root
         self._susp_qpos = np.asarray(ci.susp_qpos, dtype=int)
         self._susp_scale = np.asarray(ci.susp_scale, dtype=float)
-        self._seat = SeatPoint().body_offset(ci.params)
+        self._seat = tuple(SeatPoint().body_offset(ci.params).tolist())
         self._render = None
         self._held = None     # the ExitStack of a callback_held block
         #: why the tyre kernel stopped the run (its plausibility flag), None while plausible
@@ -261,11 +261,18 @@ class VehiclePhysics(engine.Physics):
         w, x, y, z = self._quat()
         return math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
 
-    def _planar_velocity(self) -> tuple[float, float]:
-        v = self._raw.subtree_linvel[self._root]
-        psi = self.yaw()
+    def euler(self) -> tuple[float, float, float]:
+        """(roll, pitch, yaw) [rad] at once (ISO 8855 signs, as the single accessors)."""
+        w, x, y, z = self._quat().tolist()
+        return (math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
+                math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
+                math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+    def _planar_velocity(self, psi: float | None = None) -> tuple[float, float]:
+        vx, vy, _ = self._raw.subtree_linvel[self._root].tolist()
+        psi = self.yaw() if psi is None else psi
         c, s = math.cos(psi), math.sin(psi)
-        return c * v[0] + s * v[1], -s * v[0] + c * v[1]
+        return c * vx + s * vy, -s * vx + c * vy
 
     def forward_velocity(self) -> float:
         """v_x of the car's CG in the intermediate frame [m/s]."""
@@ -300,11 +307,21 @@ class VehiclePhysics(engine.Physics):
     def seat_velocity(self) -> np.ndarray:
         """(3,) velocity of the driver's seat point (vehicle.comfort.SeatPoint), earth
         axes [m/s]: v_cg + omega x (R r)."""
+        return np.array(self._seat_velocity())
+
+    def _seat_velocity(self) -> tuple[float, float, float]:
+        """seat_velocity in scalar arithmetic (the per-step path)."""
         d, v = self._raw, self._v
-        R = d.xmat[self._chassis].reshape(3, 3)
-        arm = R @ self._seat
-        w = R @ d.qvel[v + 3:v + 6]
-        return d.qvel[v:v + 3] + np.cross(w, arm)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = d.xmat[self._chassis].tolist()
+        vx, vy, vz, p, q, r = d.qvel[v:v + 6].tolist()
+        sx, sy, sz = self._seat
+        ax = r00 * sx + r01 * sy + r02 * sz      # the arm R r, earth axes
+        ay = r10 * sx + r11 * sy + r12 * sz
+        az = r20 * sx + r21 * sy + r22 * sz
+        wx = r00 * p + r01 * q + r02 * r         # omega, earth axes
+        wy = r10 * p + r11 * q + r12 * r
+        wz = r20 * p + r21 * q + r22 * r
+        return (vx + wy * az - wz * ay, vy + wz * ax - wx * az, vz + wx * ay - wy * ax)
 
     def body_rotation(self) -> np.ndarray:
         """(3, 3) rotation of the car body, body to earth axes."""

@@ -206,7 +206,8 @@ class _RideTask(VehicleTask):
         self.start_speed = float(speed)
         self.comfort = SeatComfort(self.control_timestep)
         self._humps = np.array(sorted((f.x_start, f.x_end, f.height) for f in road.features))
-        self.path = Polyline(np.array([-50.0, 1000.0]), np.zeros(2))
+        # the centre line, in 0.5 m segments (the tracker's windowed search)
+        self.path = Polyline.from_function(lambda x: 0.0, -50.0, 500.0, 0.5)
         self.tracker = PathTracker(self.path, distances=())
 
     def initialize_episode(self, physics):
