@@ -427,3 +427,18 @@ def test_seat_velocity_is_vehicle_comforts_point_velocity():
     kin = comfort.point_kinematics(np.arange(3.0), qpos[:, q:q + 3], qpos[:, q + 3:q + 7],
                                    qvel[:, v:v + 3], qvel[:, v + 3:v + 6], r)
     np.testing.assert_allclose(physics.seat_velocity(), kin["vel"][0], atol=1e-12)
+
+
+def test_named_access_reads_the_same_state():
+    """dm_control's named indexing works on the car's names (vehicle.names) and reads the
+    state the accessors read."""
+    env = env_of("split_hump")
+    env.reset()
+    for a in _random_actions(env, 40, seed=9):
+        env.step(a)
+    physics = env.physics
+    travel = physics.suspension_travel()
+    for i, corner in enumerate(("fl", "fr", "rl", "rr")):
+        assert physics.named.data.qpos[f"car/{corner}/suspension"] == travel[i]
+    np.testing.assert_array_equal(physics.named.data.qpos["car/free"][:3],
+                                  physics.position())
