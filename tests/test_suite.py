@@ -442,3 +442,19 @@ def test_named_access_reads_the_same_state():
         assert physics.named.data.qpos[f"car/{corner}/suspension"] == travel[i]
     np.testing.assert_array_equal(physics.named.data.qpos["car/free"][:3],
                                   physics.position())
+
+
+def test_dm_control_pixel_wrapper():
+    """dm_control's pixels wrapper (learning from pixels) takes the car's pictures through
+    physics.render: the observation gains a (48, 64, 3) frame that changes as it drives."""
+    from dm_control.suite.wrappers import pixels
+
+    env = pixels.Wrapper(suite.load("path_following", random=0), pixels_only=False,
+                         render_kwargs={"height": 48, "width": 64, "camera_id": -1})
+    assert env.observation_spec()["pixels"].shape == (48, 64, 3)
+    first = env.reset().observation["pixels"]
+    for _ in range(25):
+        ts = env.step([0.3, 0.5, 0.0])
+    assert ts.observation["pixels"].shape == (48, 64, 3)
+    assert "velocity" in ts.observation
+    assert not np.array_equal(first, ts.observation["pixels"])
