@@ -14,7 +14,7 @@ one installation), :meth:`forward`, :meth:`reset_to`. Between calls nothing of t
 environment is installed, so an environment that lives across calls never leaks the
 callback, never needs ``close()`` to restore it, and coexists with simulations run in
 between (each call routes by MjData address). Cost: one install and removal per control
-step, measured at about 6 physics steps' worth (bench/bench_suite.py). Where that matters
+step, measured at about 10 physics steps' worth (bench/bench_suite.py). Where that matters
 (training, tuning: many episodes in a row), :meth:`callback_held` keeps it installed for a
 block -- ``with env.physics.callback_held(): ...`` -- still removed in ``finally``; the
 calls inside it do not install again.
