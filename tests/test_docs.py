@@ -116,9 +116,6 @@ def test_check_command_exits_zero_on_the_committed_pages():
 
 # ------------------------------------------------------------------ the hand-written guide --
 GUIDE = sorted((ROOT / "docs").rglob("*.md")) + [ROOT / "README.md"]
-#: pages another stream writes in parallel (the dm_control suite's page); linked from the
-#: guide's index before it lands
-PENDING = {ROOT / "docs" / "suite.md"}
 LINK = re.compile(r"\[[^\]]*\]\(([^)\s]+)\)")
 
 
@@ -129,7 +126,7 @@ def test_every_relative_link_of_the_guide_resolves():
             if re.match(r"[a-z]+://|mailto:|#", target):
                 continue
             path = (page.parent / target.split("#")[0]).resolve()
-            if not path.exists() and path not in PENDING:
+            if not path.exists():
                 broken.append(f"{page.relative_to(ROOT)} -> {target}")
     assert not broken, broken
 
