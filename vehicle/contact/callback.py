@@ -124,7 +124,13 @@ def compiled_callback():
 
 def registry_row(pipeline) -> np.ndarray:
     """The registry entry of a pipeline (vehicle.contact.TyrePipeline): its MjData address and
-    its tables (the MjData view, the run buffer, the int and float tables)."""
+    its tables (the MjData view, the run buffer, the int and float tables); kept on the
+    pipeline while its run buffer stays the same (installing is then a copy)."""
+    key = (pipeline.data._address, pipeline._dbuf.ctypes.data, pipeline._mbuf.ctypes.data,
+           pipeline._mbuf.size, pipeline.iw.ctypes.data, pipeline.fw.ctypes.data)
+    cached = getattr(pipeline, "_registry_row", None)
+    if cached is not None and cached[0] == key:
+        return cached[1]
     row = np.zeros(NRG, dtype=np.int64)
     row[RG_DATA] = pipeline.data._address
     for (a, n), arr in zip(((RG_DBUF, RG_DBUF_N), (RG_MBUF, RG_MBUF_N), (RG_IW, RG_IW_N),
@@ -132,4 +138,5 @@ def registry_row(pipeline) -> np.ndarray:
                            (pipeline._dbuf, pipeline._mbuf, pipeline.iw, pipeline.fw)):
         row[a] = arr.ctypes.data
         row[n] = arr.size
+    pipeline._registry_row = (key, row)
     return row

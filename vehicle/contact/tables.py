@@ -210,6 +210,7 @@ class TyrePipeline:
             raise ValueError("for_data: the MjData's memory layout differs from this model's")
         other = object.__new__(TyrePipeline)
         other.__dict__.update(self.__dict__)
+        other.__dict__.pop("_registry_row", None)
         other.data, other._dbuf, other._mbuf = data, dbuf, np.zeros(NRB)
         other.iw, other.fw = self.iw.copy(), self.fw.copy()
         other._bind_outputs()
