@@ -159,6 +159,8 @@ def test_options_are_checked(sedan_tyre):
         RideModel(p, tyre, crossfall=True)
     with pytest.raises(ValueError, match="camber option needs lateral"):
         RideModel(p, tyre, camber=True)
+    with pytest.raises(ValueError, match="integrator_step = -0.001"):
+        RideModel(p, tyre, integrator_step=-0.001)
     with pytest.raises(ValueError, match="driver_preview"):
         RideModel(p, tyre, lateral=True, driver_preview=10.0)
     with pytest.raises(ValueError, match="speed > 0"):
@@ -363,6 +365,53 @@ def test_linearised_driver_is_the_path_follower(sedan_tyre):
         assert row @ X == pytest.approx(got, rel=5e-3)
         if not k:       # a yaw rate alone: the one-sample-old course term is 6 % of it
             assert abs(dq @ X[:n] + dv @ v - got) > 0.04 * abs(got)
+
+
+def test_implicit_damping_adds_half_a_step_of_inertia(sedan_tyre):
+    """MuJoCo itself: a slide of the sedan's unsprung mass on a spring of its tyre rate,
+    damped by a joint damper of its front wheel rate (implicitfast at the car's 1 ms),
+    driven by a sine force at 8-20 Hz, moves as the continuous oscillator of mass
+    m + c h / 2 (RideModel's integrator_step) within 0.3 % and 0.3 deg (measured 0.2 %,
+    0.02 deg), where the plain mass is off by 1.3-2.6 % and 0.8-1.9 deg; and its recorded
+    velocity lags the derivative of its
+    recorded position by half a step (the ride study's seat acceleration)."""
+    import mujoco
+
+    p, tyre = sedan_tyre
+    model = RideModel(p, tyre)
+    mass, k, c, h = float(model.mu[0]), model.kt, float(model.c[0]), 1e-3
+    assert RideModel(p, tyre, integrator_step=h).M[3, 3] - model.M[3, 3] == pytest.approx(
+        0.5 * h * (c - model.ct))
+    slide = mujoco.MjModel.from_xml_string(
+        f"<mujoco><option timestep='{h}' integrator='implicitfast' gravity='0 0 0'/>"
+        "<worldbody><body><joint name='s' type='slide' axis='0 0 1' "
+        f"stiffness='{k}' damping='{c}'/><inertial pos='0 0 0' mass='{mass}' "
+        "diaginertia='1 1 1'/></body></worldbody></mujoco>")
+    worst_plain = 0.0
+    for f in (8.0, 14.0, 20.0):
+        w = 2 * math.pi * f
+        d = mujoco.MjData(slide)
+        t, q, v = [], [], []
+        while d.time < 40 / f:
+            d.qfrc_applied[0] = 100.0 * math.cos(w * d.time)
+            mujoco.mj_step(slide, d)
+            t.append(d.time)
+            q.append(d.qpos[0])
+            v.append(d.qvel[0])
+        t, q, v = np.array(t), np.array(q), np.array(v)
+        last = t > 20 / f
+        # a central difference: q_k+1 - 2 q_k + q_k-1 = h^2 a(q_k, F(t_k)), q_k at t_k
+        got = _fit(t[last], q[last], w) / 100.0
+        for m_eff, tol in ((mass + c * h / 2, 3e-3), (mass, None)):
+            expected = 1.0 / (k - m_eff * w * w + 1j * w * c)
+            if tol is None:
+                worst_plain = max(worst_plain, abs(abs(got) / abs(expected) - 1))
+                continue
+            assert abs(got) == pytest.approx(abs(expected), rel=tol), f
+            assert abs(np.degrees(np.angle(got / expected))) < 0.3, f
+        lag = np.angle(_fit(t[last], v[last], w) / (1j * w * _fit(t[last], q[last], w)))
+        assert lag == pytest.approx(-w * h / 2, abs=0.05 * w * h / 2), f
+    assert worst_plain > 0.02
 
 
 @pytest.mark.parametrize("sigma", [0.004, 0.02])

@@ -144,6 +144,19 @@ MuJoCo car has besides (test_ride_crosscheck and test_ride_frf measure their siz
   anti-phase road at 0.5-4 Hz: without it that car's rear tyre load misses MuJoCo's by
   21 % and 18 deg at 2.2 Hz, with it by 4.4 % and 3.2 deg.
 
+* ``integrator_step`` = h [s]: what MuJoCo's implicitfast integration at the timestep h
+  adds to the car's vertical dynamics. Velocities live between steps (v_k+1 = v_k + h a_k,
+  q_k+1 = q_k + h v_k+1, a central difference in q); the joint dampers of the suspension
+  are implicit, c v_k+1, i.e. they act on the velocity half a step after the instant of
+  the forces they join, c v(t + h/2) = c v + (c h / 2) a: an inertia c h / 2 on each
+  suspension travel (0.89 kg front, 0.82 kg rear on the sedan at 1 ms, 2.7 % of its
+  unsprung mass); the kernel's tyre damper ct acts on v_k, half a step before, -ct h / 2
+  on each tyre deflection. Above the wheel hop this is MuJoCo's whole difference from the
+  continuous model over the FRF study's roads at 1 ms: heave, seat acceleration and travel
+  2-4 % below it at 14-20 Hz without the term, within 0.3 % with it. The anti-roll-bar
+  tendon and the springs carry no damping; the steer servo's damping is implicit too but
+  its lag at 0.5-5 Hz is the continuous one within 0.1 deg (test_ride_frf).
+
 * ``longitudinal``: the car's forward motion X, the four wheel spins phi_i and, per wheel,
   the longitudinal tyre deflection of vehicle.contact's transient slip, with the driver's
   PI speed control (``speed_gains`` = (kp, ki) of vehicle.drivers.SpeedPI), linearised
@@ -393,7 +406,7 @@ class RideModel:
                  driver_preview: float | None = None, crossfall: bool = False,
                  gyroscopic: bool = False, aligning: bool = False,
                  steering_lag: bool = False, driver_sample: float = 0.0,
-                 slip_rms=None, camber: bool = False):
+                 slip_rms=None, camber: bool = False, integrator_step: float = 0.0):
         from vehicle.tyres import make_tyre
 
         if bar_law not in BAR_LAWS:
@@ -403,6 +416,10 @@ class RideModel:
         self.bar_law = bar_law
         self.gravity = gravity
         self.unsprung_inertia = unsprung_inertia
+        if not (integrator_step >= 0 and math.isfinite(integrator_step)):
+            raise ValueError(f"integrator_step = {integrator_step} [s]: give MuJoCo's timestep "
+                             "(>= 0; 0 for the continuous model)")
+        self.integrator_step = float(integrator_step)
         self.lateral = lateral
         self.longitudinal = longitudinal
         if yaw and not lateral:
@@ -524,7 +541,7 @@ class RideModel:
                 "crossfall": self.crossfall, "gyroscopic": self.gyroscopic,
                 "aligning": self.aligning, "steering_lag": self.steering_lag,
                 "driver_sample": self.driver_sample, "slip_rms": self.slip_rms,
-                "camber": self.camber}
+                "camber": self.camber, "integrator_step": self.integrator_step}
         opts.update(changes)
         return RideModel(self.params, self.tyre, **opts)
 
@@ -596,6 +613,15 @@ class RideModel:
                                                                      + self.y ** 2))) + own
             M[7, 8] = M[8, 7] = float(np.sum(self.mu * self.x))
             M[2, 8] = M[8, 2] = -float(np.sum(self.mu * self.x * zc))
+        if self.integrator_step > 0:
+            # MuJoCo's implicitfast step h: the suspension dampers act on the velocity at
+            # the end of the step (implicit), half a step ahead of the forces they join, an
+            # inertia c h / 2 on each travel; the kernel's tyre damper on the one at its
+            # start, half a step behind, -ct h / 2 on each tyre deflection (module docstring)
+            h = self.integrator_step
+            for i in range(4):
+                M[:7, :7] += 0.5 * h * self.c[i] * np.outer(S[i, :7], S[i, :7])
+                M[3 + i, 3 + i] -= 0.5 * h * self.ct
         self.M = M
         K = S.T @ np.diag(self.k) @ S
         if self.gravity:

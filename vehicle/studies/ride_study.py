@@ -19,7 +19,8 @@ every input reaching the rear wheels L / V after the front ones (a road, not a f
 rig). Input: the road height the tyre kernel reads under the front-left wheel centre
 (replayed from the recorded states). Outputs: heave, pitch, roll, the seat's vertical
 acceleration (the H1 of the seat point's exact vertical velocity times j w), the dynamic
-tyre loads and travels fl, rl. H1 = G_xy / G_xx and the coherence, Welch with Hann
+tyre loads and travels fl, rl (the seat's velocity advanced by half a timestep: MuJoCo's
+velocity at a sample is the mean over the step just taken). H1 = G_xy / G_xx and the coherence, Welch with Hann
 windows of ``FRF_SEGMENT`` s, 50 % overlap. The model: ``reference_model`` (gravity,
 unsprung inertia, lateral with yaw, the tyres' aligning moments and the wheels' spin
 gyroscope, the crossfall's tilted normal, longitudinal with the driver's speed control
@@ -48,14 +49,18 @@ with them:
     one track     roll -10.3 / -1.6 %, rear tyre load -14.9 / -2.5 %, rear travel
                   -14.6 / -2.8 %, front tyre load -11.0 / -2.3 %; phase 5.8 / 1.5 deg
 
-Above 6.5 Hz the lateral terms do not matter (every output within 5 % and 3.2 deg with or
-without them); what is left there (2-4.5 % at 14-20 Hz, the same over the in-phase road)
-is common to all three cases. Also measured over the anti-phase road (worst output
-below 6.5 Hz): the sedan at 40 km/h 4.7 %, at 90 km/h 4.3 %; the van 5.2 %; the sedan on
-its Magic Formula tyre 4.5 % (21 % without the camber terms). The model with the sedan's
-measured steer as its input gives MuJoCo's yaw, sway and roll within 1 % at 0.5-3 Hz;
-what the closed loop adds near the driver-vehicle sway mode (0.5-0.65 Hz, damping ratio
-0.2-0.5) is the rest.
+Above 6.5 Hz the lateral terms do not matter; what was left there (2-4.5 % at 14-20 Hz,
+the same over every road, and the seat acceleration's phase, -w h / 2) is MuJoCo's
+integration at the 1 ms step: its implicit suspension dampers act as c h / 2 of inertia on
+each travel (RideModel's ``integrator_step``, in the reference model) and its recorded
+velocities are half a step behind its positions (:func:`compare_frf` advances the seat's).
+With both, every output of the three cases is within 1.5 % and 1.2 deg above 6.5 Hz but
+pitch (3.5 %). Also measured over the anti-phase road (worst output below 6.5 Hz): the
+sedan at 40 km/h 5.1 %, at 90 km/h 4.4 %; the van 5.2 % (its worst lines 2 sigma of the
+H1 random error from the model); the sedan on its Magic Formula tyre 4.8 % (21 % without
+the camber terms). The model with the sedan's measured steer as its input gives MuJoCo's
+yaw, sway and roll within 1 % at 0.5-3 Hz; what the closed loop adds near the
+driver-vehicle sway mode (0.5-0.65 Hz, damping ratio 0.2-0.5) is the rest.
 
 :func:`run_frf` makes the MuJoCo run and :func:`compare_frf` sets any model against it,
 so one run serves several models (tests/test_ride_random.py drops each term in turn).
@@ -115,7 +120,8 @@ RMS_OUTPUTS = ("seat_acceleration",) + tuple(f"fz_{c}" for c in CORNERS) + tuple
 
 
 def reference_model(params, tyre, speed: float, steering: bool = True,
-                    driver_sample: float = OUTPUT_DT, road: Roughness | None = None):
+                    driver_sample: float = OUTPUT_DT, road: Roughness | None = None,
+                    timestep: float = 0.001):
     """The linear model the MuJoCo runs are compared with (module docstring): every
     option of vehicle.analytic.ride that the MuJoCo car has (gravity, unsprung inertia,
     lateral and yaw with the tyres' aligning moments and the wheels' spin gyroscope,
@@ -124,7 +130,9 @@ def reference_model(params, tyre, speed: float, steering: bool = True,
     max(min_preview, preview_time V)) linearised at ``speed``, sampled every
     ``driver_sample`` s (the run's output interval) and steering through the steer servo's lag.
     ``road``: linearise the lateral tyres at the slip level they reach over it
-    (RideModel.linearised_for_road)."""
+    (RideModel.linearised_for_road). ``timestep``: the MuJoCo runs' step, whose implicit
+    suspension damping adds c h / 2 of inertia to each travel (RideModel's
+    ``integrator_step``; 0 for the continuous car)."""
     from vehicle.analytic.ride import RideModel
     from vehicle.drivers import PathFollower
 
@@ -136,7 +144,7 @@ def reference_model(params, tyre, speed: float, steering: bool = True,
                      steering_lag=True, driver_sample=driver_sample)
     model = RideModel(params, tyre, gravity=True, unsprung_inertia=True, lateral=True,
                       yaw=True, longitudinal=True, crossfall=True, gyroscopic=True,
-                      aligning=True, camber=True, **steer)
+                      aligning=True, camber=True, integrator_step=timestep, **steer)
     return model.linearised_for_road(speed, road) if road is not None else model
 
 
@@ -313,7 +321,11 @@ def compare_frf(run: FRFRun, model, outputs=FRF_OUTPUTS,
         else:
             y = run.channels[{"sway": "y"}.get(o, o)]
         e = spectral.h1(u, y, run.fs, nper)
-        h = e.h * (2j * np.pi * e.f) if o == "seat_acceleration" else e.h
+        h = e.h
+        if o == "seat_acceleration":
+            # MuJoCo's velocity at a sample is the step's mean, (q_k - q_k-1) / h: half a
+            # step behind the positions and the road it is compared with
+            h = h * (2j * np.pi * e.f) * np.exp(1j * np.pi * e.f * run.settings["timestep_s"])
         b = (e.f >= FRF_BAND[0]) & (e.f <= FRF_BAND[1])
         hm = model.road_frequency_response(e.f[b], [o], V, run.roughness)[0]
         out[o] = FRFChannel(e.f[b], h[b], e.coherence[b], hm, e.magnitude_error()[b],
@@ -333,7 +345,7 @@ def measure_frf(case: str, speed_kmh: float = FRF_SPEED_KMH, duration: float = F
     run = run_frf(case, speed_kmh, duration, seed, timestep, vehicle, overrides)
     V = run.mean_speed
     model = reference_model(run.params, run.tyre, V, case_steers(case), OUTPUT_DT,
-                            run.roughness)
+                            run.roughness, run.settings["timestep_s"])
     channels = compare_frf(run, model, outputs, segment)
     plain = compare_frf(run, RideModel(run.params, run.tyre), outputs, segment)
     plain_err = {}
@@ -426,7 +438,8 @@ def run_fleet(road_class: str, speeds_kmh, variants=None, vehicle="sedan", seed:
     for k, ((v, ov), r) in enumerate(zip(cases, results)):
         mj = measured(r, sim, k, rough)
         cf = closed_form(reference_model(specs[k].params, specs[k].tyre, mj["mean_speed"],
-                                         driver_sample=RMS_OUTPUT_DT, road=rough),
+                                         driver_sample=RMS_OUTPUT_DT, road=rough,
+                                         timestep=timestep),
                          rough, mj["mean_speed"], mj["duration_s"])
         rows.append({"road_class": road_class, "speed_kmh": v, "overrides": ov, "mujoco": mj,
                      "closed_form": cf, "wall_s": wall, "fleet_size": len(cases)})
