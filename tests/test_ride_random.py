@@ -13,15 +13,17 @@ option). Over anti-phase and one-track roads below about 6.5 Hz roll couples wit
 yaw through the tyres' lateral forces; there MuJoCo's roll was 10 % and its rear tyre load
 and travel 21-25 % below the model (most of it at any amplitude) until the model had (each
 found by a MuJoCo run against the model with and without it; vehicle.analytic.ride's
-docstring gives the figures): the crossfall's tilted normal at the contact point (it had been put through
-the wheel centre), the wheels' spin gyroscope (spin inertia cut 1.7 -> 0.2 kg m^2: MuJoCo's
+docstring gives the figures): the crossfall's tilted normal at the contact point (it had
+been put through the wheel centre), the wheels' spin gyroscope (spin inertia cut 1.7 -> 0.2 kg m^2: MuJoCo's
 yaw +25 %, the model's +26 %), the aligning moments (a linear tyre with and without its
-trail: rear load +13 % in MuJoCo, +14 % in the model), the sampled driver and the steering
-steer servo's lag (MuJoCo's steer lags its command by 9 ms) and the lateral tyre at the road's slip
-level (MuJoCo's FRF moves with the amplitude as the statistically linearised model does).
-Also checked: the cornering stiffness doubled (MuJoCo's rear load +250 % at 1.75 Hz, the
-model's +262 %) and 40 and 90 km/h (within 5.7 % and 4.1 deg, the worst at the ends of the
-band). test_each_lateral_term_is_needed drops each in turn from the model against the same
+trail: rear load +13 % in MuJoCo, +14 % in the model), the sampled driver (its course
+term one sample old too) and the steer servo's lag (MuJoCo's steer lags its command by
+9 ms) and the lateral tyre at the road's slip level (MuJoCo's FRF moves with the amplitude
+as the statistically linearised model does). Also checked: the cornering stiffness
+doubled (MuJoCo's rear load +250 % at 1.75 Hz, the model's +262 %), 40 and 90 km/h, the
+van and the Magic Formula tyre (ride_study's docstring: within 4.4-5.2 %). Above 6.5 Hz
+MuJoCo's 1 ms implicitfast step is the difference (the suspension dampers' c h / 2 of
+inertia, the recorded velocity half a step behind: RideModel's integrator_step). test_each_lateral_term_is_needed drops each in turn from the model against the same
 measurement: each alone breaks the target. The steer servo yields under the front aligning
 moments and the spin gyroscope's roll-rate moment (MuJoCo's steer over its command then
 matches the model's to 0.15 %). With a tyre that has camber thrust (the sedan's Magic
