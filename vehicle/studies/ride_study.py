@@ -91,7 +91,7 @@ from vehicle.conventions import CORNERS, mps
 from vehicle.roughness import Roughness
 
 FRF_SPEED_KMH = 60.0
-FRF_DURATION = 300.0          # s per road (quick: 120 s)
+FRF_DURATION = 300.0          # s per road
 FRF_SEGMENT = 16.0            # s, Welch segments (0.0625 Hz lines)
 FRF_BAND = (0.5, 20.0)        # Hz
 FRF_GD0 = 256e-6              # m^3 (ISO 8608 class C level)
@@ -504,10 +504,12 @@ class Study:
 
 
 def run(quick: bool = False, progress=print) -> Study:
-    """The whole study (module docstring); ``quick``: shorter FRF records, fewer runs."""
+    """The whole study (module docstring); ``quick``: fewer RMS runs. The FRF records are
+    FRF_DURATION s either way (a 120 s record's H1 random error, 2-4 % where the coherence
+    is near 0.95, would hide the 5 % target; the compiled runs take seconds)."""
     st = Study()
     wall0 = time.perf_counter()
-    duration = 120.0 if quick else FRF_DURATION
+    duration = FRF_DURATION
     for case in FRF_CASES:
         st.frf[case] = measure_frf(case, duration=duration, outputs=CASE_OUTPUTS[case])
         if progress:
