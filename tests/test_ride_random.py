@@ -60,6 +60,30 @@ def test_in_phase_road_frequency_response(in_phase, output):
         assert (s["notch_max_magnitude_error"] or 0.0) < 0.3, s
 
 
+def test_mujocos_step_above_the_wheel_hop(in_phase):
+    """Above 6.5 Hz over the in-phase road every output but pitch is within 2.2 % and 1.5
+    deg of the model that has MuJoCo's implicitfast step (integrator_step = 1 ms: the
+    suspension dampers' c h / 2 of inertia per travel; measured 0.8-1.7 %, 0.6 deg); the
+    continuous model is 2.9-4.1 % and up to 2.7 deg off there (the seat acceleration
+    already advanced by MuJoCo's half-step velocity lag)."""
+    outs = [o for o in IN_PHASE_OUTPUTS if o != "pitch"]
+    run, model = in_phase["run"], in_phase["model"]
+    assert model.integrator_step == pytest.approx(1e-3)
+
+    def worst(m):
+        chs = rs.compare_frf(run, m, outs)
+        out = []
+        for ch in chs.values():
+            ok = (ch.coherence > rs.COHERENCE_MIN) & ~ch.notch & (ch.f > 6.5)
+            out.append((np.max(np.abs(ch.magnitude_error[ok])),
+                        np.max(np.abs(ch.phase_error_deg[ok]))))
+        return np.array(out)
+
+    w = worst(model)
+    assert np.all(w[:, 0] < 0.022) and np.all(w[:, 1] < 1.5), w
+    assert worst(model.variant(integrator_step=0.0))[:, 0].min() > 0.025
+
+
 def test_the_options_are_needed_for_pitch(in_phase):
     # the plain 7-DOF model misses the MuJoCo pitch by more than twice the target
     assert in_phase["plain_model_max_magnitude_error"]["pitch"] > 2 * rs.MAG_TOL
