@@ -381,7 +381,7 @@ def _tyre_arguments(p) -> None:
     p.add_argument("file", help=".tir file")
     p.add_argument("--fz", type=number(0.0, 1e6, unit="N"), required=True,
                    help="vertical load [N]")
-    p.add_argument("--kappa", type=number(-10.0, 10.0), default=0.0, help="slip ratio [-]")
+    p.add_argument("--kappa", type=number(-10.0, 10.0), default=0.0, help="slip ratio [1]")
     p.add_argument("--alpha", type=number(-math.pi / 2, math.pi / 2, unit="rad"), default=0.0,
                    help="slip angle [rad], ISO sign")
     p.add_argument("--gamma", type=number(-math.pi / 4, math.pi / 4, unit="rad"), default=0.0,

@@ -151,7 +151,7 @@ class Exposure:
 
     a_w: float            # weighted r.m.s. [m/s^2]
     peak: float           # max |a_w(t)| [m/s^2]
-    crest_factor: float   # peak / a_w [-]
+    crest_factor: float   # peak / a_w [1]
     vdv: float            # vibration dose value [m/s^1.75]
     mtvv: float           # maximum transient vibration value (1 s) [m/s^2]
     duration: float       # s

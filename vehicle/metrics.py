@@ -106,7 +106,7 @@ def step_response(t: np.ndarray, u: np.ndarray, y: np.ndarray, steady_window: fl
     * ``peak``, ``peak_response_time``: the first local extreme of ``y`` beyond ``steady``
       (in the direction of the response) and its time from t50; nan when ``y`` never
       exceeds ``steady`` by 0.5 % (no overshoot);
-    * ``overshoot``: (peak - steady) / steady [-], 0 without a peak.
+    * ``overshoot``: (peak - steady) / steady [1], 0 without a peak.
     Values before the step are taken as the baseline (subtracted from ``u`` and ``y``).
     """
     t = np.asarray(t, dtype=float)

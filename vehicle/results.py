@@ -13,7 +13,7 @@ Channel definitions (signs: vehicle.conventions):
   (the roll axis of the equivalent suspension), whose velocity excludes the CG's sideways
   swing as the body rolls: the point whose motion a planar (roll-free) model describes.
 * per corner ``c`` in fl, fr, rl, rr: ``travel_c`` suspension jounce [m], ``fz_c, fx_c,
-  fy_c`` [N] and ``mz_c`` [N m] in ISO-W, ``kappa_c`` [-], ``alpha_c``, ``gamma_c``,
+  fy_c`` [N] and ``mz_c`` [N m] in ISO-W, ``kappa_c`` [1], ``alpha_c``, ``gamma_c``,
   ``steer_c`` [rad], ``omega_c`` wheel spin [rad/s], ``drive_torque_c``, ``brake_torque_c``
   [N m], ``deflection_c`` tyre radial deflection [m], ``vx_c`` the contact point's
   longitudinal speed in ISO-W [m/s]. ``kappa_c`` and ``alpha_c`` are the slips the tyre
@@ -30,6 +30,16 @@ Channel definitions (signs: vehicle.conventions):
   ``steering_wheel_angle`` the driver's steering-wheel angle, steer_command x
   ``steering.ratio``. The actual angles follow the commands through the steering's own
   dynamics (vehicle.contact: the steer hinge's equality, the tie rods).
+* ``az`` [m/s^2]: vertical acceleration of the total CG, the sum of the tyre forces' vertical
+  components over the car mass minus g (as ``ax``, ``ay``): 0 at rest and cruising on a flat
+  road.
+* computed after the run from the recorded state (vehicle.post_channels, which defines them):
+  per corner ``spring_force_c``, ``damper_force_c``, ``bar_force_c`` [N] the suspension's
+  wheel-equivalent forces (positive pushing the body up and the wheel down: the static
+  spring force is the corner's sprung load; the bar's is 0 while both wheels of the axle
+  travel alike), and ``camber_c`` [rad] the ISO 8855 camber angle relative to the body
+  (top leaning outboard positive), beside ``gamma_c``, the inclination to the road in ISO-W.
+* dimensionless channels have the unit ``1`` (ISO 80000-1), spelled so in every file.
 * ``body_twist`` [rad] (torsionally flexible bodies only): roll of the front part of the body
   relative to the rear part (about +x, ISO sign); ``roll`` is the rear part's.
 
@@ -53,6 +63,7 @@ from vehicle.userio import atomic_write
 UNITS = {
     "time": "s", "x": "m", "y": "m", "z": "m", "heave": "m", "yaw": "rad", "pitch": "rad",
     "roll": "rad", "vx": "m/s", "vy": "m/s", "speed": "m/s", "ax": "m/s^2", "ay": "m/s^2",
+    "az": "m/s^2",
     "yaw_rate": "rad/s", "roll_rate": "rad/s", "pitch_rate": "rad/s", "side_slip": "rad", "side_slip_ground": "rad",
     "steer": "rad", "steer_command": "rad", "steering_wheel_angle": "rad",
     "steer_command_fl": "rad", "steer_command_fr": "rad",
@@ -61,10 +72,13 @@ UNITS = {
 _CORNER_UNITS = {"travel": "m", "fz": "N", "fx": "N", "fy": "N", "mz": "N m", "kappa": "1",
                  "alpha": "rad", "gamma": "rad", "steer": "rad", "omega": "rad/s",
                  "drive_torque": "N m", "brake_torque": "N m", "deflection": "m", "vx": "m/s"}
-for _q, _u in _CORNER_UNITS.items():
+#: per-corner channels computed after the run (vehicle.post_channels)
+_POST_CORNER_UNITS = {"spring_force": "N", "damper_force": "N", "bar_force": "N",
+                      "camber": "rad"}
+for _q, _u in {**_CORNER_UNITS, **_POST_CORNER_UNITS}.items():
     for _c in CORNERS:
         UNITS[f"{_q}_{_c}"] = _u
-CORNER_QUANTITIES = tuple(_CORNER_UNITS)
+CORNER_QUANTITIES = tuple(_CORNER_UNITS)   # those copied from the tyre kernel's outputs
 
 
 def channel(channels: dict, name: str) -> np.ndarray:
@@ -96,17 +110,112 @@ class Result:
     def unit(self, name: str) -> str:
         return UNITS.get(name, "")
 
-    # -- files ----------------------------------------------------------------------------------
-    def save(self, directory: str | Path) -> Path:
-        """Write ``channels.csv``, ``result.npz`` and ``meta.json`` atomically into a folder."""
-        out = Path(directory)
-        out.mkdir(parents=True, exist_ok=True)
+    def units(self) -> dict[str, str]:
+        """Every channel's unit (``"1"`` for a dimensionless one), by channel name."""
+        return {n: self.unit(n) for n in self.channels}
+
+    # -- where engineers work -------------------------------------------------------------
+    def to_pandas(self):
+        """The channels as a ``pandas.DataFrame``: one column per channel (SI units, ISO
+        8855 signs), ``time`` among them; ``df.attrs["units"]`` maps each column to its
+        unit and ``df.attrs["meta"]`` holds the metadata."""
+        import pandas as pd
+
+        df = pd.DataFrame({n: np.asarray(v) for n, v in self.channels.items()})
+        df.attrs["units"] = self.units()
+        df.attrs["meta"] = _jsonable(self.meta)
+        return df
+
+    def to_parquet(self, path: str | Path) -> Path:
+        """Write the channels to a Parquet file (pyarrow): one float64 column per channel,
+        each field carrying its unit in its metadata (key ``unit``), the file's metadata the
+        result's ``meta`` as JSON (key ``vehicle.meta``). Read back with
+        :meth:`read_parquet` (or pandas / pyarrow / MATLAB's parquetread)."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        fields = [pa.field(n, pa.float64(), metadata={"unit": self.unit(n)})
+                  for n in self.channels]
+        table = pa.Table.from_arrays(
+            [pa.array(np.asarray(v, dtype=float)) for v in self.channels.values()],
+            schema=pa.schema(fields, metadata={
+                "vehicle.meta": json.dumps(_jsonable(self.meta), default=str)}))
+        path = Path(path)
+        _atomic(path, lambda f: pq.write_table(table, f), binary=True)
+        return path
+
+    @classmethod
+    def read_parquet(cls, path: str | Path) -> "Result":
+        """A Result from a file written by :meth:`to_parquet` (channels and meta; the units
+        are checked against this version's: a mismatch is an error naming the channel)."""
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(path)
+        channels = {}
+        for fld in table.schema:
+            unit = (fld.metadata or {}).get(b"unit", b"").decode()
+            if fld.name in UNITS and unit != UNITS[fld.name]:
+                raise ValueError(f"{path}: channel {fld.name!r} is in [{unit}], this "
+                                 f"version's unit is [{UNITS[fld.name]}]")
+            channels[fld.name] = table.column(fld.name).to_numpy()
+        raw = (table.schema.metadata or {}).get(b"vehicle.meta")
+        return cls(channels=channels, meta=json.loads(raw) if raw else {})
+
+    def to_mat(self, path: str | Path) -> Path:
+        """Write a MATLAB ``.mat`` file (scipy.io, version 5, compressed) holding the struct
+        ``channels`` (one column vector per channel: ``channels.ay``), the struct ``units``
+        (the same field names, each its unit as text) and ``meta_json`` (the metadata as JSON
+        text: ``jsondecode(meta_json)`` in MATLAB)."""
+        from scipy.io import savemat
+
+        path = Path(path)
+        data = {"channels": {n: np.asarray(v, dtype=float) for n, v in self.channels.items()},
+                "units": self.units(),
+                "meta_json": json.dumps(_jsonable(self.meta), default=str)}
+        _atomic(path, lambda f: savemat(f, data, do_compression=True, oned_as="column"),
+                binary=True)
+        return path
+
+    @classmethod
+    def read_mat(cls, path: str | Path) -> "Result":
+        """A Result from a file written by :meth:`to_mat` (channels and meta)."""
+        from scipy.io import loadmat
+
+        z = loadmat(path, squeeze_me=True, struct_as_record=False, chars_as_strings=True)
+        ch = z["channels"]
+        channels = {n: np.atleast_1d(np.asarray(getattr(ch, n), dtype=float))
+                    for n in ch._fieldnames}
+        meta = json.loads(str(z["meta_json"])) if "meta_json" in z else {}
+        return cls(channels=channels, meta=meta)
+
+    def export(self, path: str | Path) -> Path:
+        """Write the channels to ``path`` in the format its suffix names: ``.parquet``,
+        ``.mat`` or ``.csv`` (units in the header)."""
+        path = Path(path)
+        writers = {".parquet": self.to_parquet, ".mat": self.to_mat, ".csv": self.to_csv}
+        if path.suffix.lower() not in writers:
+            raise ValueError(f"{path}: unknown export format {path.suffix!r}; valid: "
+                             f"{', '.join(writers)}")
+        return writers[path.suffix.lower()](path)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the channels as CSV, each header cell ``name [unit]``."""
         names = self.names()
         header = ",".join(f"{n} [{self.unit(n)}]" for n in names)
         table = np.column_stack([self.channels[n] for n in names])
-        _atomic(out / "channels.csv",
-                lambda f: np.savetxt(f, table, delimiter=",", header=header, comments="",
-                                     fmt="%.9g"))
+        path = Path(path)
+        _atomic(path, lambda f: np.savetxt(f, table, delimiter=",", header=header,
+                                           comments="", fmt="%.9g"))
+        return path
+
+    # -- files ----------------------------------------------------------------------------------
+    def save(self, directory: str | Path) -> Path:
+        """Write ``channels.csv``, ``channels.parquet``, ``result.npz`` and ``meta.json``
+        atomically into a folder."""
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        self.to_csv(out / "channels.csv")
+        self.to_parquet(out / "channels.parquet")
         arrays = {f"ch_{n}": v for n, v in self.channels.items()}
         arrays.update({f"st_{n}": v for n, v in self.states.items()})
         _atomic(out / "result.npz", lambda f: np.savez_compressed(f, **arrays), binary=True)

@@ -47,6 +47,7 @@ from vehicle.derived import derive, drive_split
 from vehicle.drivers import Driver
 from vehicle.limits import check_run
 from vehicle.params import VehicleParams, load_preset
+from vehicle.post_channels import CornerRates, camber, corner_rates, suspension_forces
 from vehicle.results import CORNER_QUANTITIES, Result
 from vehicle.road import Road
 from vehicle.tyres import make_tyre
@@ -545,11 +546,14 @@ class Simulation:
         results = []
         for k, ci in enumerate(self._index):
             q0, v0 = ci.free_qpos, ci.free_dof
+            susp_dof = self.model.jnt_dofadr[[int(np.flatnonzero(self.model.jnt_qposadr == q)[0])
+                                              for q in ci.susp_qpos]]
             ch = _channels(t, out[:, ci.wheel_slice], qpos[:, q0:q0 + 3],
                            qpos[:, q0 + 3:q0 + 7], qvel[:, v0 + 3:v0 + 6], rec["cg"][:n, k],
                            rec["cgvel"][:n, k], qpos[:, ci.susp_qpos] * ci.susp_scale,
                            rec["cmd"][:n, k], ci.mass, ci.params.cg_height,
-                           ci.params["steering.ratio"])
+                           ci.params["steering.ratio"], qvel[:, susp_dof] * ci.susp_scale,
+                           corner_rates(ci.params, ci.tyre))
             if ci.twist_qpos >= 0:
                 ch["body_twist"] = qpos[:, ci.twist_qpos].copy()
             meta = {"vehicle": ci.params.raw, "car_name": self.cars[k].name, "car_index": k,
@@ -601,8 +605,9 @@ def _road_meta(road: Road) -> dict:
 
 
 def _channels(t, out, pos, quat, angvel, cg, cgvel, susp, cmd, mass, cg_height,
-              steering_ratio) -> dict:
-    """Channel arrays from the recorded buffers (vehicle.results defines each)."""
+              steering_ratio, susp_rate, rates: CornerRates) -> dict:
+    """Channel arrays from the recorded buffers (vehicle.results defines each; those
+    computed from the others after the run: vehicle.post_channels)."""
     w, x, y, z = quat.T
     yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1, 1))
@@ -641,6 +646,10 @@ def _channels(t, out, pos, quat, angvel, cg, cgvel, susp, cmd, mass, cg_height,
             ch[f"{q}_{corner}"] = out[:, i, col[q]].copy()
         if CORNER_AXLE[i] == 0:
             ch[f"steer_command_{corner}"] = out[:, i, col["steer_command"]].copy()
+    ch["az"] = acc[:, 2].copy()
+    ch.update(suspension_forces(rates, susp, susp_rate))
+    ch.update(camber(R, out[:, :, [col["nx"], col["ny"], col["nz"]]], out[:, :, col["gamma"]],
+                     out[:, :, col["steer"]]))
     return ch
 
 

@@ -63,7 +63,7 @@ def write(tyre, out: str | Path, loads=None) -> list[Path]:
     path = out / "tyre_curves.csv"
     with path.open("w", newline="") as f:
         w = csv.writer(f)
-        cols = ["alpha [rad]", "kappa [-]"]
+        cols = ["alpha [rad]", "kappa [1]"]
         for i, fz in enumerate(loads):
             cols += [f"fy at {fz:.0f} N [N]", f"mz at {fz:.0f} N [N m]", f"fx at {fz:.0f} N [N]"]
         w.writerow(cols)
@@ -76,7 +76,7 @@ def write(tyre, out: str | Path, loads=None) -> list[Path]:
     deg = np.degrees(c["alpha"])
     for key, xlab, ylab, x in (("fy", "slip angle [deg]", "Fy [N]", deg),
                                ("mz", "slip angle [deg]", "Mz [N m]", deg),
-                               ("fx", "slip ratio [-]", "Fx [N]", c["kappa"])):
+                               ("fx", "slip ratio [1]", "Fx [N]", c["kappa"])):
         fig, ax = plt.subplots(figsize=(6, 4), dpi=100)
         for i, fz in enumerate(loads):
             ax.plot(x, c[f"{key}_{i}"], label=f"Fz {fz:.0f} N")

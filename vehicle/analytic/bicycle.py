@@ -124,7 +124,7 @@ class BicycleModel:
         return 1.0 / (self.wheelbase + self.understeer_gradient * v * v)
 
     def side_slip_gain(self, v):
-        """Steady-state beta / delta = (b - m (a - t_f) V^2 / (L* Cr)) / (L + K V^2) [-]."""
+        """Steady-state beta / delta = (b - m (a - t_f) V^2 / (L* Cr)) / (L + K V^2) [1]."""
         v = np.asarray(v, dtype=float)
         af, br = self._arms
         return (self.b - self.mass * af * v * v / ((af + br) * self.cr)) * self.curvature_gain(v)
@@ -171,7 +171,7 @@ class BicycleModel:
         return math.sqrt(det) if det > 0 else math.nan
 
     def damping_ratio(self, v: float) -> float:
-        """-tr(A) / (2 sqrt(det A)) [-]; nan when unstable."""
+        """-tr(A) / (2 sqrt(det A)) [1]; nan when unstable."""
         A, _ = self.state_matrix(v)
         wn = self.natural_frequency(v)
         return -(A[0, 0] + A[1, 1]) / (2 * wn) if wn == wn else math.nan

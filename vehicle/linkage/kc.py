@@ -759,7 +759,7 @@ def write_report(rig: KCRig, out: Path) -> list[Path]:
         ("kingpin inclination [deg]", [("", bump["kpi"] * dg)]),
         ("scrub radius [mm]", [("", bump["scrub"] * mm)]),
         ("wheel rate [N/mm]", [("", bump["wheel_rate"] / mm)]),
-        ("motion ratio [-]", [("", bump["motion_ratio"])]),
+        ("motion ratio [1]", [("", bump["motion_ratio"])]),
         ("roll-centre height [mm]", [("", bump["roll_centre_height"] * mm)]),
     ], f"{rig.hp.name}: parallel bump / rebound (left wheel)")
     r = roll["roll"] * dg

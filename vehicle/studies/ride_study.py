@@ -412,8 +412,8 @@ def run(quick: bool = False, progress=print) -> Study:
 
 # ------------------------------------------------------------------------- report -----
 FIGURES = (("seat_a_w", "seat a_w (Wk) [m/s^2]", 1.0),
-           ("dynamic_load_ratio_fl", "dyn. load RMS / static, fl [-]", 1.0),
-           ("dynamic_load_ratio_rl", "dyn. load RMS / static, rl [-]", 1.0),
+           ("dynamic_load_ratio_fl", "dyn. load RMS / static, fl [1]", 1.0),
+           ("dynamic_load_ratio_rl", "dyn. load RMS / static, rl [1]", 1.0),
            ("travel_rms_fl", "travel RMS fl [mm]", 1000.0),
            ("travel_rms_rl", "travel RMS rl [mm]", 1000.0))
 
@@ -472,7 +472,7 @@ def _plots(st: Study, out: Path) -> list[Path]:
             if mj:
                 a.semilogy([r["speed_kmh"] for r in mj], [scale * r["mujoco"][key] for r in mj],
                            "o", color=line.get_color())
-    for a, t in zip(ax, ("seat a_w (Wk) [m/s^2]", "dynamic load RMS / static, rl [-]",
+    for a, t in zip(ax, ("seat a_w (Wk) [m/s^2]", "dynamic load RMS / static, rl [1]",
                          "travel RMS fl [mm]")):
         a.set_xlabel("speed [km/h]")
         a.set_title(t, fontsize=10)

@@ -21,11 +21,11 @@ Two ways to implement a tyre
 
 Inputs (all float64, shape ``(n,)`` or scalars in the kernel)
     fz     vertical load [N], >= 0
-    kappa  longitudinal slip ratio [-]
+    kappa  longitudinal slip ratio [1]
     alpha  slip angle [rad]
     gamma  inclination (camber) angle [rad]
     vx     longitudinal speed of the contact point [m/s] (for low-speed terms)
-    mu     road friction scale [-]: 1 is the surface the tyre data describe
+    mu     road friction scale [1]: 1 is the surface the tyre data describe
 Outputs, in ISO-W: fx [N], fy [N], mz [N m], my [N m] (rolling resistance moment).
 """
 from __future__ import annotations
