@@ -68,10 +68,10 @@ def add_common_arguments(p, camera: str, width: int, height: int) -> None:
     from vehicle.render.cameras import CAMERAS
 
     p.add_argument("-o", "--output", required=True, help="video file (.mp4 or .gif)")
-    p.add_argument("--camera", default=camera, choices=CAMERAS)
+    p.add_argument("--camera", default=camera, choices=CAMERAS, help="camera of the 3-D view")
     p.add_argument("--width", type=int, default=width, help="3-D view width [px]")
     p.add_argument("--height", type=int, default=height, help="3-D view height [px]")
-    p.add_argument("--fps", type=int, default=30)
+    p.add_argument("--fps", type=int, default=30, help="frames per second of the video")
     p.add_argument("--no-hud", dest="hud", action="store_false", help="no text overlay")
     p.add_argument("--t-start", type=float, default=None, help="first frame time [s]")
     p.add_argument("--t-end", type=float, default=None, help="last frame time [s]")
@@ -96,18 +96,20 @@ def add_render_arguments(p) -> None:
 
 def add_compare_arguments(p) -> None:
     """Options of ``vehicle compare`` (side-by-side video of two results)."""
-    p.add_argument("source_a")
-    p.add_argument("source_b")
+    p.add_argument("source_a", help="first result folder or scenario (left)")
+    p.add_argument("source_b", help="second result folder or scenario (right)")
     add_common_arguments(p, "front", 480, 360)
     p.add_argument("--labels", default=None, help="two labels, comma-separated")
-    p.add_argument("--no-panel", dest="panel", action="store_false")
+    p.add_argument("--no-panel", dest="panel", action="store_false",
+                   help="no channel plots under the views")
 
 
 def add_view_arguments(p) -> None:
     p.add_argument("source", help="result folder or scenario")
     p.add_argument("--speed", type=float, default=1.0, help="playback rate (1 = real time)")
     p.add_argument("--cones", default=None, help="CSV file of cone positions (x, y) [m]")
-    p.add_argument("--cone", action="append", default=[], metavar="X,Y")
+    p.add_argument("--cone", action="append", default=[], metavar="X,Y",
+                   help="one cone at X,Y [m] (repeatable)")
 
 
 def _report(info: dict) -> None:

@@ -16,9 +16,11 @@ several of them take declared once (:data:`OPTIONS`).
     vehicle sweep FILE --out DIR [--mode serial|processes|fleet] [--scheduler ADDR] [--resume]
     vehicle kc [PRESET] --out DIR [--suspension double_wishbone|mcpherson|all]   K&C curves
     vehicle linkage-compare --out DIR                     linkage car vs equivalent car
-    vehicle mjcf PRESET -o car.xml                        the composed MJCF of a car scene
+    vehicle export RESULT_DIR -o FILE.parquet|.mat|.csv   a result where engineers work
+    vehicle mjcf PRESET -o car.xml [--contact]            the composed MJCF of a car scene
     vehicle tyre-curves FILE.tir --out DIR                tyre curves (PNG and CSV)
     vehicle tyre FILE.tir --fz N --alpha RAD --kappa K --gamma RAD [--json] [--stiffness]
+    vehicle --version, vehicle -q|-v COMMAND ...          version; less or more on stderr
     vehicle demo [--out DIR]                              what `make demo` runs
 
 ``--set PATH=VALUE`` is the override language of vehicle.overrides (vehicle and scenario
@@ -130,6 +132,49 @@ def _loads(text):
     if not vals or not all(math.isfinite(v) and 0 < v <= 1e6 for v in vals):
         raise ValueError("give loads in N within (0, 1e6], comma-separated")
     return vals
+
+
+def _version() -> str:
+    """This package's version (its installed metadata, else pyproject's)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("vehicle-mujoco")
+    except metadata.PackageNotFoundError:   # run from a source tree that is not installed
+        import tomllib
+
+        root = Path(__file__).resolve().parents[1]
+        return tomllib.loads((root / "pyproject.toml").read_text())["project"]["version"]
+
+
+def version_text() -> str:
+    """``vehicle --version``: this package, MuJoCo and the tyre kernel's compiler."""
+    import platform
+
+    import mujoco
+
+    try:
+        import numba
+        jit = f"numba {numba.__version__}"
+    except ImportError:   # pragma: no cover - numba is locked
+        jit = "no numba"
+    return (f"vehicle {_version()} (vehicle-mujoco; MuJoCo {mujoco.__version__}, {jit}, "
+            f"Python {platform.python_version()})")
+
+
+class _HelpFormatter(argparse.HelpFormatter):
+    """Every option's help ends with its default and choices (when it has them)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if action.choices is not None and "choices" not in text and not isinstance(
+                action, argparse._SubParsersAction):
+            text += f" (choices: {', '.join(str(c) for c in action.choices)})"
+        if "default" not in text and action.option_strings and action.nargs != 0 \
+                and action.default not in (None, argparse.SUPPRESS, [], "") \
+                and not action.required:
+            text += " (default: %(default)s)"
+        return text
 
 
 @dataclass(frozen=True)
@@ -296,7 +341,9 @@ def _cmd_sweep(args) -> int:
 
 def _sweep_arguments(p) -> None:
     p.add_argument("file", help="sweep file (or a shipped sweep's name)")
-    p.add_argument("--mode", default="processes", choices=("serial", "processes", "fleet"))
+    p.add_argument("--mode", default="processes", choices=("serial", "processes", "fleet"),
+                   help="serial: one case after another here; processes: one process per "
+                        "core; fleet: many cars per MuJoCo model in each process")
     p.add_argument("--workers", type=count(1, 1024), default=None,
                    help="processes (default: all cores)")
     p.add_argument("--fleet-size", type=count(1, 4096), default=64,
@@ -318,20 +365,45 @@ def _cmd_enveloping(args) -> int:
 
 
 def _cmd_mjcf(args) -> int:
-    from vehicle.build import CarSpec, build_scene
+    from vehicle.mjcf_export import export
     from vehicle.params import load_preset
-    from vehicle.road import Road
     from vehicle.tyres import make_tyre
 
     p = load_preset(args.preset, args.set)
-    # the drawn variant (same bodies, joints and actuators as the physics model, plus the
-    # shell and wheels to look at); MjSpec.to_xml writes 6 significant digits
-    spec, _ = build_scene([CarSpec(p, make_tyre(p))], Road(), visual=True)
-    xml = spec.to_xml()
+    xml = export(p, make_tyre(p), contact=args.contact, version=_version())
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)
     atomic_write(args.output, lambda f: f.write(xml))
-    print(f"wrote {args.output}")
+    print(f"wrote {args.output} ({'approximate MuJoCo tyre contact' if args.contact else 'no tyre forces: see the comment at its top'})")
     return 0
+
+
+def _mjcf_arguments(p) -> None:
+    p.add_argument("--contact", action="store_true",
+                   help="give the tyres an approximate MuJoCo contact (cylinders on the "
+                        "floor, Coulomb friction) so the car stands and rolls in plain "
+                        "MuJoCo; without it the file has no tyre forces")
+
+
+def _cmd_export(args) -> int:
+    from vehicle.results import Result
+
+    fmt = Path(args.output).suffix.lower()
+    if fmt not in EXPORT_FORMATS:
+        raise InputError(f"-o {args.output}: unknown format {fmt or '(no suffix)'!r}; valid: "
+                         f"{', '.join(EXPORT_FORMATS)}")
+    result = Result.load(args.result)
+    path = result.export(args.output)
+    print(f"wrote {path} ({len(result.channels)} channels x {len(result.time)} samples, "
+          f"SI units{'' if fmt == '.csv' else ' kept with each channel'})")
+    return 0
+
+
+#: ``vehicle export -o FILE``: the format by the file's suffix (vehicle.results.Result.export)
+EXPORT_FORMATS = (".parquet", ".mat", ".csv")
+
+
+def _export_arguments(p) -> None:
+    p.add_argument("result", help="result folder (from vehicle run: its result.npz)")
 
 
 def _load_tyre(path: str):
@@ -358,16 +430,23 @@ def _tyre_curves_arguments(p) -> None:
 def _cmd_tyre(args) -> int:
     import numpy as np
 
+    from vehicle.tyres.magic_formula import PARAM_INDEX
+
     tyre = _load_tyre(args.file)
-    f = np.atleast_2d(tyre.forces(args.fz, args.kappa, args.alpha, args.gamma, args.vx,
-                                  args.mu, args.side))[0]
+    file_side = 1 if tyre.tyre_side == "LEFT" else -1
+    side = file_side if args.side is None else args.side
+    longvl = float(tyre.params_for(side)[PARAM_INDEX["LONGVL"]])
+    vx = longvl if args.vx is None else args.vx
+    f = np.atleast_2d(tyre.forces(args.fz, args.kappa, args.alpha, args.gamma, vx,
+                                  args.mu, side))[0]
     res = {"fz_N": args.fz, "kappa": args.kappa, "alpha_rad": args.alpha,
-           "gamma_rad": args.gamma, "fx_N": f[0], "fy_N": f[1], "mz_Nm": f[2], "my_Nm": f[3]}
+           "gamma_rad": args.gamma, "vx_m_per_s": vx,
+           "side": "left" if side == 1 else "right", "file_tyreside": tyre.tyre_side,
+           "fx_N": f[0], "fy_N": f[1], "mz_Nm": f[2], "my_Nm": f[3]}
     if args.stiffness:
-        res["cornering_stiffness_N_per_rad"] = tyre.cornering_stiffness(args.fz, args.side)
-        res["slip_stiffness_N"] = tyre.slip_stiffness(args.fz, args.side)
+        res.update(tyre_stiffness(tyre, args.fz, args.gamma, vx, args.mu, side))
     if hasattr(tyre, "limits_report"):
-        res["clipped"] = tyre.limits_report(args.fz, args.kappa, args.alpha, args.gamma)
+        res["clipped"] = tyre.limits_report(args.fz, args.kappa, args.alpha, args.gamma, side)
     if args.json:
         print(json.dumps({k: (float(v) if isinstance(v, (np.floating, float)) else v)
                           for k, v in res.items()}, indent=2, default=str))
@@ -375,6 +454,31 @@ def _cmd_tyre(args) -> int:
         for k, v in res.items():
             print(f"{k:>32}: {v}")
     return 0
+
+
+def tyre_stiffness(tyre, fz: float, gamma: float, vx: float, mu: float, side: int) -> dict:
+    """The slip stiffnesses as MFeval reports them, signed, in ISO-W of the wheel on
+    ``side``, at zero slip and the given load, inclination, speed and friction (the CLI's
+    defaults: the file's LONGVL, INFLPRES and TYRESIDE):
+
+    * ``Kxk_N`` = dFx/dkappa and ``Kya_N_per_rad`` = dFy/dalpha, the Magic Formula's own
+      factors BCD (MFeval's ``Kxk``, ``Kya``: Kya < 0 for an ordinary tyre, as Fy opposes
+      alpha in ISO-W);
+    * ``dfx_dkappa_N`` and ``dfy_dalpha_N_per_rad``: the slopes of the whole model at the
+      point (central differences, 1e-5 and 1e-4 rad), which include the shifts SHx, SHy
+      and the camber terms; equal to the factors at zero camber and zero shifts.
+    """
+    import numpy as np
+
+    da, dk = 1e-4, 1e-5
+    f = np.atleast_2d(tyre.forces([fz] * 4, [dk, -dk, 0, 0], [0, 0, da, -da], [gamma] * 4,
+                                  [vx] * 4, mu, side))
+    out = {"dfx_dkappa_N": float((f[0, 0] - f[1, 0]) / (2 * dk)),
+           "dfy_dalpha_N_per_rad": float((f[2, 1] - f[3, 1]) / (2 * da))}
+    if hasattr(tyre, "coefficients"):
+        c = tyre.coefficients(fz, 0.0, 0.0, gamma, vx, mu, side)
+        out = {"Kxk_N": c["Kxk"], "Kya_N_per_rad": c["Kya"], **out}
+    return out
 
 
 def _tyre_arguments(p) -> None:
@@ -386,12 +490,16 @@ def _tyre_arguments(p) -> None:
                    help="slip angle [rad], ISO sign")
     p.add_argument("--gamma", type=number(-math.pi / 4, math.pi / 4, unit="rad"), default=0.0,
                    help="inclination [rad], ISO sign")
-    p.add_argument("--vx", type=number(-150.0, 150.0, unit="m/s"), default=20.0,
-                   help="speed [m/s]")
+    p.add_argument("--vx", type=number(-150.0, 150.0, unit="m/s"), default=None,
+                   help="speed [m/s] (default: the file's LONGVL)")
     p.add_argument("--mu", type=number(0.0, 5.0, open_lo=True), default=1.0,
-                   help="road friction scale")
-    p.add_argument("--side", type=int, default=1, choices=(1, -1), help="+1 left, -1 right")
-    p.add_argument("--stiffness", action="store_true", help="also slip stiffnesses at fz")
+                   help="road friction scale [1]")
+    p.add_argument("--side", type=int, default=None, choices=(1, -1),
+                   help="wheel side, +1 left, -1 right (default: the file's TYRESIDE; the "
+                        "other side mirrors the file)")
+    p.add_argument("--stiffness", action="store_true",
+                   help="also the slip stiffnesses at the point, signed as MFeval gives them "
+                        "(Kxk, Kya: the Magic Formula's factors, and the model's slopes)")
 
 
 def _cmd_demo(args) -> int:
@@ -540,8 +648,11 @@ COMMANDS: tuple[Command, ...] = (
             arguments=_kc_arguments),
     Command("linkage-compare", "linkage car (front and/or rear linkage) against the "
             "equivalent car (report)", _linkage_compare, arguments=_linkage_compare_arguments),
-    Command("mjcf", "write the composed MJCF of a car on a flat road", _cmd_mjcf,
-            ("preset", "output", "set")),
+    Command("export", "a result folder as Parquet, MATLAB .mat or CSV (by the suffix of -o; "
+            "units kept)", _cmd_export, ("output",), arguments=_export_arguments),
+    Command("mjcf", "write the composed MJCF of a car on a flat road (the tyre forces are "
+            "the simulator's own: see --contact)", _cmd_mjcf, ("preset", "output", "set"),
+            arguments=_mjcf_arguments),
     Command("tyre-curves", "plots and CSV of a .tir tyre's curves", _cmd_tyre_curves,
             ("out",), arguments=_tyre_curves_arguments),
     Command("tyre", "forces of a .tir tyre at one operating point", _cmd_tyre, ("json",),
@@ -558,8 +669,20 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+def _add_verbosity(p, default) -> None:
+    """``-v`` / ``-q`` (before or after the sub-command: ``default`` SUPPRESS on the latter,
+    so that a sub-command's parser does not reset what the main one read)."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("-v", "--verbose", action="count", default=default,
+                   help="more detail on stderr (debug messages); repeatable")
+    g.add_argument("-q", "--quiet", action="store_true", default=default,
+                   help="only warnings and errors on stderr: no progress, no run summaries")
+
+
 def _add(sub, cmd: Command) -> None:
-    p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help)
+    p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help,
+                       formatter_class=_HelpFormatter)
+    _add_verbosity(p, argparse.SUPPRESS)
     if cmd.subcommands:
         inner = p.add_subparsers(dest=f"{cmd.name}_command", required=True,
                                  parser_class=_Parser)
@@ -577,8 +700,13 @@ def _add(sub, cmd: Command) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = _Parser(prog="vehicle", description="Vehicle dynamics on MuJoCo.")
-    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
+    ap = _Parser(prog="vehicle", description="Vehicle dynamics on MuJoCo.",
+                 formatter_class=_HelpFormatter)
+    ap.add_argument("--version", action="version", version=version_text(),
+                    help="print the version (and MuJoCo's) and exit")
+    _add_verbosity(ap, None)
+    sub = ap.add_subparsers(dest="cmd", required=True, parser_class=_Parser,
+                            metavar="COMMAND")
     for cmd in COMMANDS:
         _add(sub, cmd)
     return ap
@@ -601,6 +729,9 @@ def main(argv=None) -> int:
 
 def _main(argv) -> int:
     args = parser().parse_args(argv)
+    from vehicle.progress import configure
+
+    configure(-1 if args.quiet else (args.verbose or 0))
     name = f"vehicle {args.cmd}"
     if getattr(args, "study_command", None):
         name += f" {args.study_command}"

@@ -318,13 +318,27 @@ def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=Non
     summ["wall_time_s"] = wall
     if sc.metrics_not_computed:
         summ["metrics_not_computed"] = dict(sc.metrics_not_computed)
+    from vehicle.figure_units import units_of
+
+    summ["units"] = units_of(summ)   # every figure's unit (vehicle.figure_units)
     with output_folder(out, markers=("summary.json",)) as tmp:
         result.save(tmp)
         write_json(tmp / "summary.json", summ)
     if not quiet:
-        print(f"{sc.name}: {result.meta['duration']:.2f} s simulated in {wall:.2f} s "
-              f"(x{result.meta['realtime_factor']:.0f} real time in the loop) -> {out}")
+        from vehicle.progress import log
+
+        log().info(run_line(sc.name, result.meta, time.perf_counter() - t0, out))
     return result, summ
+
+
+def run_line(name: str, meta: dict, total_s: float, out) -> str:
+    """The one-line run summary, each time figure saying what it measures: the stepping
+    loop's wall time and its real-time factor (simulated time over loop time; the model
+    build, the first-call compilation, metrics and files excluded) and the whole command's
+    wall time."""
+    return (f"{name}: {meta['duration']:.2f} s simulated; stepping loop {meta['wall_time_s']:.2f}"
+            f" s wall = {meta['realtime_factor']:.0f}x real time; {total_s:.2f} s wall in all "
+            f"(build, run, metrics, files) -> {out}")
 
 
 def _preset_path(preset: str, scenario_path: Path | None) -> str:

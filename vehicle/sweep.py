@@ -22,7 +22,7 @@ An axis ``path`` is a key of the override language (vehicle.overrides), the same
 takes: a vehicle key with or without ``vehicle.`` (``suspension.front.spring_rate``), a
 scenario key (``initial.speed_kmh``, ``driver.steer.amplitude``, ``road.features.0.height``)
 or ``speed_kmh`` (initial and target speed together). ``grid`` is the full product of the
-axes, ``zip`` pairs them element by element, ``lhs`` is a Latin hypercube over the ranges,
+axes, ``zip`` pairs them element by element, ``lhs`` is a Latin hypercube (scipy.stats.qmc) over the ranges,
 ``random`` uniform samples, both seeded.
 
 Checked when the file is loaded, before anything runs: every key and type of the file; the
@@ -279,13 +279,7 @@ def from_dict(raw: dict, where: str = "<sweep>", base_dir: Path | None = None) -
     elif design == "zip":
         combos = list(zip(*vals))
     else:
-        rng = np.random.default_rng(int(sw.get("seed", 0)))
-        d = len(vals)
-        if design == "lhs":
-            u = (rng.permuted(np.tile(np.arange(n), (d, 1)), axis=1).T
-                 + rng.random((n, d))) / n
-        else:
-            u = rng.random((n, d))
+        u = unit_samples(design, n, len(vals), int(sw.get("seed", 0)))
         lo = np.array([v[0] for v in vals])
         hi = np.array([v[1] for v in vals])
         combos = [tuple(float(x) for x in row) for row in lo + u * (hi - lo)]
@@ -324,6 +318,20 @@ def _base_scenario(sweep: Sweep):
         raise SweepError(f"{sweep.where}: sweep.scenario = {token(sweep.scenario)}: "
                          f"{exc}") from None
     return raw, p
+
+
+def unit_samples(design: str, n: int, d: int, seed: int = 0) -> np.ndarray:
+    """``n`` points in the unit cube of ``d`` axes, shape (n, d): a Latin hypercube
+    (``lhs``: scipy.stats.qmc.LatinHypercube, each axis cut into n equal strata with one
+    point in each, randomly placed within it) or independent uniform draws (``random``),
+    both from numpy's default generator seeded with ``seed``: the same seed, the same
+    cases."""
+    rng = np.random.default_rng(seed)
+    if design == "lhs":
+        from scipy.stats import qmc
+
+        return qmc.LatinHypercube(d=d, rng=rng).random(n)
+    return rng.random((n, d))
 
 
 def _check_against_scenario(sweep: Sweep, paths_: list[str], vals: list) -> None:
@@ -556,17 +564,24 @@ def write_summary(sweep: Sweep, out: Path) -> Path:
             w.writerow({k: cell(v) for k, v in r.items()})
 
     atomic_write(path, write)
-    try:  # Parquet when pyarrow is there
-        import pyarrow as pa
-        import pyarrow.parquet as pq
+    import pyarrow as pa   # locked (requirements.lock): the Parquet copy is always written
+    import pyarrow.parquet as pq
 
-        table = pa.Table.from_pylist([{c: (None if r.get(c) is None else str(cell(r[c])))
-                                       for c in cols} for r in rows])
-        buf = io.BytesIO()
-        pq.write_table(table, buf)
-        atomic_write(out / "summary.parquet", lambda f: f.write(buf.getvalue()), binary=True)
-    except ImportError:
-        pass
+    from vehicle.figure_units import unit_of
+
+    def numeric(c):
+        vals = [r.get(c) for r in rows if r.get(c) is not None]
+        return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals)
+
+    kinds = {c: numeric(c) for c in cols}
+    fields = [pa.field(c, pa.float64() if kinds[c] else pa.string(),
+                       metadata={"unit": unit_of(c) or ""}) for c in cols]
+    table = pa.Table.from_pylist(
+        [{c: (None if r.get(c) is None else float(r[c]) if kinds[c] else str(cell(r[c])))
+          for c in cols} for r in rows], schema=pa.schema(fields))
+    buf = io.BytesIO()
+    pq.write_table(table, buf)
+    atomic_write(out / "summary.parquet", lambda f: f.write(buf.getvalue()), binary=True)
     return path
 
 
@@ -607,39 +622,30 @@ def folder_lock(out: Path):
 
 
 class _Progress:
-    """One status line on stderr: done/total, failures, rate, estimated time left."""
+    """The sweep's progress (vehicle.progress: tqdm on a terminal, whole logged lines in a log
+    file): done/total cases and failures."""
 
     def __init__(self, total: int, done: int = 0, quiet: bool = False):
-        self.total, self.done, self.failed = total, done, 0
-        self.t0, self.start_done, self.quiet = time.perf_counter(), done, quiet
+        from vehicle.progress import _Plain, progress
+
+        self.failed = 0
+        self.bar = _Plain(total, "sweep", "case", done, silent=True) if quiet else \
+            progress(total, "sweep", "case", initial=done)
 
     def tick(self, failed: bool = False):
-        self.done += 1
         self.failed += failed
-        if self.quiet:
-            return
-        self.open = self.done != self.total
-        el = time.perf_counter() - self.t0
-        rate = (self.done - self.start_done) / el if el > 0 else 0.0
-        left = (self.total - self.done) / rate if rate > 0 else float("nan")
         try:
-            sys.stderr.write(f"\r  {self.done}/{self.total} cases, {self.failed} failed, "
-                             f"{rate:.2f}/s, about {left:.0f} s left   ")
-            if self.done == self.total:
-                sys.stderr.write("\n")
-            sys.stderr.flush()
+            self.bar.set_postfix_str(f"{self.failed} failed", refresh=False)
+            self.bar.update(1)
         except (OSError, ValueError):  # a closed terminal must not stop the sweep
             pass
 
     def close(self) -> None:
-        """End the status line (before a message that follows it)."""
-        if getattr(self, "open", False) and not self.quiet:
-            try:
-                sys.stderr.write("\n")
-                sys.stderr.flush()
-            except (OSError, ValueError):
-                pass
-            self.open = False
+        """End the progress display (before a message that follows it)."""
+        try:
+            self.bar.close()
+        except (OSError, ValueError):
+            pass
 
 
 class _StopFlag:
@@ -659,6 +665,8 @@ class _StopFlag:
         return self
 
     def _handler(self, signum, frame):
+        if self.hard:   # already stopping at once: later presses change nothing
+            return
         if self.set:
             self.hard = True
             if self.raise_on_second:
@@ -723,6 +731,8 @@ def _run_locked(sweep, out, mode, workers, resume, client, fleet_size, quiet) ->
         f = out / "failed" / f"{sweep.case_id(i)}.json"
         if f.exists():
             f.unlink()
+    import pyarrow.parquet  # noqa: F401  (summary.parquet; imported before a Ctrl-C can come)
+
     prog = _Progress(len(sweep.cases), len(done), quiet)
     t0 = time.perf_counter()
     context = (sweep.base_raw, str(sweep.base_path), sweep.metrics, sweep.time_histories,

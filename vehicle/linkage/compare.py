@@ -69,9 +69,11 @@ def _step_run(sim, amplitude: float):
 
 
 def run_pair(preset: str = "sedan", front: str = "double_wishbone", rear: str = EQUIVALENT,
-             amplitudes=STEP_AMPLITUDES, overrides=None, steady_turn: bool = True) -> dict:
+             amplitudes=STEP_AMPLITUDES, overrides=None, steady_turn: bool = True,
+             tick=None) -> dict:
     """Both cars through the lane change, the step steers and (``steady_turn``) the ISO 4138
-    r40 steady turn; metrics per run."""
+    r40 steady turn; metrics per run. ``tick()`` is called after each run (progress)."""
+    tick = tick or (lambda: None)
     from vehicle.scenario import find_scenario, load_scenario
     from vehicle.simulate import Simulation, make_car
 
@@ -87,8 +89,10 @@ def run_pair(preset: str = "sedan", front: str = "double_wishbone", rear: str = 
         sim.reset(speeds=sc.initial_speed, x0=sc.initial_x)
         lc = sim.run(sc.duration, sc.driver(sim.cars[0].params), sc.output_interval)
         runs[k] = {"lane_change": lc}
+        tick()
         for a in amplitudes:
             runs[k][f"step_{a:g}"] = _step_run(sim, a)
+            tick()
     lcar = sims[LINKAGE].cars[0]
     out = {"preset": preset, "front": front, "rear": rear, "label": layout_label(front, rear),
            "runs": {}, "roll_centre": {}}
@@ -119,7 +123,7 @@ def run_pair(preset: str = "sedan", front: str = "double_wishbone", rear: str = 
     for case, r in runs[LINKAGE].items():
         out["runs"][case]["planar"] = _planar_fits(r, lcar, variants)
     if steady_turn:
-        out["steady_turn"] = steady_turn_pair(preset, cars, lcar, variants)
+        out["steady_turn"] = steady_turn_pair(preset, cars, lcar, variants, tick)
     return out
 
 
@@ -145,7 +149,7 @@ def _planar_fits(result, car, variants) -> dict:
     return fits
 
 
-def steady_turn_pair(preset: str, cars: dict, lcar, variants: dict) -> dict:
+def steady_turn_pair(preset: str, cars: dict, lcar, variants: dict, tick=None) -> dict:
     """ISO 4138 r40 (left) for both cars; the planar models driven by the linkage car's
     steer and speed, binned by its lateral acceleration."""
     from vehicle.correlation import planar_counterpart
@@ -160,6 +164,8 @@ def steady_turn_pair(preset: str, cars: dict, lcar, variants: dict) -> dict:
         sim = Simulation(make_car(preset, ov), sc.road, sc.timestep)
         sim.reset(speeds=sc.initial_speed, x0=sc.initial_x)
         results[k] = sim.run(sc.duration, sc.driver(sim.cars[0].params), sc.output_interval)
+        if tick:
+            tick()
         ev = iso4138.evaluate(results[k], scenario=sc)
         ev["realtime_factor"] = float(results[k].meta["realtime_factor"])
         out[k] = ev
@@ -489,13 +495,20 @@ def write_report(out: str | Path, preset: str = "sedan", layouts=(("double_wishb
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     texts, data = [], {}
+    from vehicle.progress import progress
+
+    # 2 cars x (lane change, the step steers, the steady turn) per layout
+    bar = progress(len(layouts) * 2 * (1 + len(amplitudes) + bool(steady_turn)),
+                   "linkage-compare", "run")
     for front, rear in layouts:
-        res = run_pair(preset, front, rear, amplitudes, steady_turn=steady_turn)
+        res = run_pair(preset, front, rear, amplitudes, steady_turn=steady_turn,
+                       tick=lambda: bar.update(1))
         tag = layout_tag(front, rear)
         data[tag] = res
         texts.append(report_markdown(res))
         pngs = _plots(res, out, tag)
         texts.append("\n".join(f"![{p.stem}]({p.name})" for p in pngs))
+    bar.close()
     path = out / "linkage_compare.md"
     path.write_text("\n\n".join(texts))
     (out / "linkage_compare.json").write_text(json.dumps(data, indent=1, default=str))
@@ -503,7 +516,8 @@ def write_report(out: str | Path, preset: str = "sedan", layouts=(("double_wishb
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("preset", nargs="?", default="sedan")
+    p.add_argument("preset", nargs="?", default="sedan",
+                   help="vehicle preset or file whose axles are compared")
     p.add_argument("--out", default="out/linkage_compare")
     p.add_argument("--front", default="double_wishbone",
                    choices=("double_wishbone", "mcpherson", EQUIVALENT, "all"),

@@ -591,8 +591,11 @@ def main(args=None) -> int:
         _check_grid(speeds, lengths, full)
     except ValueError as exc:
         raise SystemExit(f"vehicle study hump: {exc}") from None
-    study = run(speeds, lengths, full, progress=print, overrides=getattr(args, "set", None),
-                keep_results=False)
+    from vehicle.progress import log
+
+    # one whole line per fleet through the ``vehicle`` logger (-q silences it)
+    study = run(speeds, lengths, full, progress=log().info,
+                overrides=getattr(args, "set", None), keep_results=False)
     for p in write_report(study, args.out):
         print(f"  {p}")
     print("\n".join(console_lines(study.conditions, study.map)))

@@ -619,7 +619,10 @@ def main(args=None) -> int:
                                      description=__doc__.split("\n\n")[0])
         add_arguments(ap)
         args = ap.parse_args(args)
-    st = run(quick=bool(getattr(args, "quick", False)))
+    from vehicle.progress import log
+
+    # one whole line per stage through the ``vehicle`` logger (-q silences it)
+    st = run(quick=bool(getattr(args, "quick", False)), progress=log().info)
     for p in write_report(st, args.out):
         print(f"  {p}")
     for case, res in st.frf.items():
