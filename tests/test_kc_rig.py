@@ -148,7 +148,8 @@ def test_cli_writes_csv_and_png(tmp_path):
                  "sedan_dw_rear_design.json"):
         assert (tmp_path / name).stat().st_size > 500, name
     with open(tmp_path / "sedan_dw_rear_bump.csv") as fh:
-        rows = list(csv.DictReader(fh))
+        # header cells "name [unit]" (units in the K&C CSVs, as in channels.csv)
+        rows = [{k.split(" [")[0]: v for k, v in r.items()} for r in csv.DictReader(fh)]
     assert {"travel", "camber", "toe", "caster", "kpi", "scrub", "track_change",
             "motion_ratio", "wheel_rate", "roll_centre_height"} <= set(rows[0])
     assert (tmp_path / "sedan_dw_rear_bump.png").read_bytes()[:4] == b"\x89PNG"

@@ -4,7 +4,8 @@ A figure's key says its unit by its ending (``_m``, ``_deg_per_g``, ``_kmh``, ..
 :data:`SUFFIXES`, the longest ending first), or, for the figures kept in SI without an
 ending, by its name (:data:`NAMED`): ``iso4138.roll_gradient`` is the slope of the roll angle
 against lateral acceleration in rad/(m/s^2), and ``iso4138.roll_gradient_deg_per_g`` the
-same slope in deg/g (the text's figure: 1 rad/(m/s^2) = 180/pi x 9.80665 deg/g).
+same slope in deg/g (the text's figure: 1 rad/(m/s^2) = 180/pi x g deg/g, g = 9.81 m/s^2 as
+vehicle.conventions.GRAVITY, MuJoCo's default); ``g`` as a unit is that value too.
 Dimensionless figures have the unit ``1`` (vehicle.results); figures that are not numbers
 (flags, names, lists) have none.
 

@@ -665,8 +665,6 @@ class _StopFlag:
         return self
 
     def _handler(self, signum, frame):
-        if self.hard:   # already stopping at once: later presses change nothing
-            return
         if self.set:
             self.hard = True
             if self.raise_on_second:
@@ -769,6 +767,7 @@ def _run_locked(sweep, out, mode, workers, resume, client, fleet_size, quiet) ->
         except KeyboardInterrupt:
             stop.set = stop.hard = True
         finally:
+            stop.raise_on_second = False   # winding down: a late Ctrl-C must not cut it short
             prog.close()
         write_summary(sweep, out)
     finished = len(done_cases(out, sweep))

@@ -701,11 +701,31 @@ def roll_curves(rig: KCRig, max_angle: float = ROLL_MAX, points: int = ROLL_POIN
 # --------------------------------------------------------------------------------------------
 # Files
 # --------------------------------------------------------------------------------------------
+#: units of the K&C curve columns (a ``_left`` / ``_right`` column has its quantity's unit)
+CURVE_UNITS = {
+    "travel": "m", "camber": "rad", "gamma": "rad", "gamma_ground": "rad", "toe": "rad",
+    "steer": "rad", "caster": "rad", "kpi": "rad", "scrub": "m", "trail": "m",
+    "half_track": "m", "spring_length": "m", "wheel_load": "N", "track": "m",
+    "track_change": "m", "roll_centre_height": "m", "roll_centre_lateral": "m",
+    "motion_ratio": "1", "wheel_rate": "N/m", "roll": "rad", "roll_moment": "N m",
+}
+
+
+def curve_unit(column: str) -> str:
+    """The unit of a K&C curve column (:data:`CURVE_UNITS`); KeyError for an unknown one."""
+    for tag in ("_left", "_right"):
+        if column.endswith(tag):
+            column = column[: -len(tag)]
+    return CURVE_UNITS[column]
+
+
 def _write_csv(path: Path, curves: dict[str, np.ndarray]) -> None:
+    """The curves as CSV, each header cell ``name [unit]`` (as a result's channels.csv:
+    vehicle.results.Result.read_csv reads both), SI units."""
     cols = list(curves)
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(cols)
+        w.writerow([f"{c} [{curve_unit(c)}]" for c in cols])
         for i in range(len(curves[cols[0]])):
             w.writerow([f"{curves[c][i]:.9g}" for c in cols])
 
