@@ -264,3 +264,31 @@ def test_steering_wheel_angle_is_the_command_times_the_ratio(left_turn):
     np.testing.assert_allclose(left_turn["steering_wheel_angle"],
                                left_turn["steer_command"] * ratio, rtol=1e-12)
     assert _steady(left_turn, "steering_wheel_angle") == pytest.approx(0.03 * ratio)
+
+
+@pytest.mark.slow
+def test_linkage_camber_follows_the_kc_rigs_camber_curve():
+    """A car on double wishbones front and rear (the shipped hardpoints) in a steady left
+    turn: each rear wheel's camber to the body is the K&C rig's bump-curve camber at the
+    wheel's recorded travel (vehicle.linkage.kc, an independent kinematic solution of the
+    same hardpoints), within 0.5 mrad (0.03 deg: the lateral force's compliance camber,
+    about 800 N on the bushings, and the rig's travel measured at the contact patch rather
+    than at the wheel centre). The two sides of the axle go opposite ways (one in bump, one in
+    rebound), so the curve is checked on both of its branches."""
+    from vehicle.linkage import kc
+    from vehicle.simulate import Simulation, make_car
+
+    ov = {"suspension.front.type": "double_wishbone", "suspension.rear.type": "double_wishbone"}
+    car = make_car("sedan", overrides=ov)
+    sim = Simulation(car)
+    sim.reset(speeds=20.0)
+    r = sim.run(3.0, cruise(20.0, Constant(0.03)))
+    bump = kc.bump_curves(kc.make_rig("sedan_dw_rear", car.params, car.tyre))
+    travels = []
+    for c in ("rl", "rr"):
+        s = _steady(r, f"travel_{c}")
+        travels.append(s)
+        expected = float(np.interp(s, bump["travel"], bump["camber"]))
+        assert abs(_steady(r, f"camber_{c}") - expected) < 5e-4, (c, s, expected)
+        assert abs(expected) > 5e-3   # a camber the curve really changes (5 mrad and more)
+    assert travels[0] < -0.01 < 0.01 < travels[1]   # left (inner) in rebound, right in bump
