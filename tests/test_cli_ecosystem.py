@@ -310,3 +310,29 @@ def test_kc_csv_headers_carry_units(tmp_path, kc_rigs):
     header = bump.read_text().splitlines()[0]
     assert "travel [m]" in header and "wheel_rate [N/m]" in header
     assert "motion_ratio [1]" in header and "camber [rad]" in header
+
+
+def test_sweep_writes_parquet_with_numbers_and_units(tmp_path):
+    """pyarrow is locked, so summary.parquet is always written beside summary.csv: the
+    metrics as float64 columns carrying their units, the same numbers as the CSV."""
+    import csv
+
+    import pyarrow.parquet as pq
+
+    from vehicle.sweep import from_dict, run_sweep
+
+    sw = from_dict({"sweep": {"name": "t", "scenario": "steady_turn_60kmh", "design": "lhs",
+                              "samples": 2, "seed": 1,
+                              "axes": [{"path": "road.friction", "range": [0.6, 1.0]},
+                                       {"path": "scenario.duration", "range": [0.4, 0.5]}]},
+                    "outputs": {"metrics": ["peak_abs_ay_m_per_s2", "steady_state.ay"]}})
+    res = run_sweep(sw, tmp_path / "o", mode="serial", quiet=True)
+    assert res["failed"] == 0
+    table = pq.read_table(tmp_path / "o" / "summary.parquet")
+    field = table.schema.field("peak_abs_ay_m_per_s2")
+    assert str(field.type) == "double" and field.metadata[b"unit"] == b"m/s^2"
+    assert table.schema.field("steady_state.ay").metadata[b"unit"] == b"m/s^2"
+    assert str(table.schema.field("error").type) == "string"
+    rows = list(csv.DictReader((tmp_path / "o" / "summary.csv").open()))
+    np.testing.assert_allclose(table.column("peak_abs_ay_m_per_s2").to_numpy(),
+                               [float(r["peak_abs_ay_m_per_s2"]) for r in rows], rtol=1e-12)

@@ -571,7 +571,8 @@ def write_summary(sweep: Sweep, out: Path) -> Path:
 
     def numeric(c):
         vals = [r.get(c) for r in rows if r.get(c) is not None]
-        return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals)
+        return bool(vals) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                  for v in vals)
 
     kinds = {c: numeric(c) for c in cols}
     fields = [pa.field(c, pa.float64() if kinds[c] else pa.string(),
