@@ -40,8 +40,8 @@ Every failure ends in one line on stderr and a non-zero exit:
 1     a sweep finished with failed cases (listed in its summary.csv)
 130   interrupted (Ctrl-C); a sweep says how to resume
 141   the output pipe was closed (``vehicle tyre ... --json | head``)
-70    an internal error (a bug): the exception in one line; ``VEHICLE_DEBUG=1`` shows the
-      traceback
+70    an internal error (a bug): the exception in one line; ``-vv`` or ``VEHICLE_DEBUG=1``
+      shows the traceback
 ====  ====================================================================================
 
 Angles are printed in degrees and speeds in km/h here only; files hold SI units.
@@ -674,7 +674,8 @@ def _add_verbosity(p, default) -> None:
     so that a sub-command's parser does not reset what the main one read)."""
     g = p.add_mutually_exclusive_group()
     g.add_argument("-v", "--verbose", action="count", default=default,
-                   help="more detail on stderr (debug messages); repeatable")
+                   help="more detail on stderr (debug messages; -vv also an internal "
+                        "error's traceback)")
     g.add_argument("-q", "--quiet", action="store_true", default=default,
                    help="only warnings and errors on stderr: no progress, no run summaries")
 
@@ -735,7 +736,11 @@ def _main(argv) -> int:
     name = f"vehicle {args.cmd}"
     if getattr(args, "study_command", None):
         name += f" {args.study_command}"
-    debug = os.environ.get("VEHICLE_DEBUG") == "1"
+    # -vv (or VEHICLE_DEBUG=1): an internal error's traceback too
+    debug = os.environ.get("VEHICLE_DEBUG") == "1" or (args.verbose or 0) >= 2
+    from vehicle.progress import log
+
+    log().debug(version_text())
 
     def fail(code: int, text: str) -> int:
         if debug:

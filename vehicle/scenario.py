@@ -305,6 +305,10 @@ def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=Non
     from vehicle.simulate import SimulationDiverged
 
     t0 = time.perf_counter()
+    from vehicle.progress import log
+
+    log().debug(f"{sc.name}: {sc.duration:g} s at timestep {sc.timestep:g} s, output every "
+                f"{sc.output_interval:g} s; overrides: {[o.path for o in ovs] or 'none'}")
     try:
         result = sc.run()
     except SimulationDiverged as exc:  # the run up to its last plausible sample, complete
