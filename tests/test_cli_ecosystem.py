@@ -123,6 +123,32 @@ def test_progress_on_a_terminal_is_tqdm_and_quiet_silences_it():
         configure(-1)
 
 
+def test_study_stages_are_lines_in_a_log_and_tqdm_on_a_terminal():
+    from tqdm import tqdm
+
+    from vehicle.progress import Stages, configure
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    buf = io.StringIO()
+    configure(0, stream=buf)
+    try:
+        with Stages("hump study", stream=io.StringIO()) as st:
+            st("fleet 1/2: 45 cars")
+            st("fleet 2/2: 45 cars")
+        assert buf.getvalue().splitlines() == ["hump study: fleet 1/2: 45 cars",
+                                               "hump study: fleet 2/2: 45 cars"]
+        tty = Tty()
+        with Stages("ride study", stream=tty) as st:
+            assert isinstance(st.bar, tqdm)
+            st("FRF heave")
+        assert "ride study" in tty.getvalue() and "FRF heave" in tty.getvalue()
+    finally:
+        configure(-1)
+
+
 def test_quiet_and_verbose_set_the_vehicle_logger_level():
     from vehicle.progress import configure, log
 

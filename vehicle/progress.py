@@ -52,6 +52,39 @@ class _Formatter(logging.Formatter):
         return msg
 
 
+class Stages:
+    """A study's progress told in stages of unknown number (``stages("ride study")(text)``,
+    then ``close()``): on a terminal a tqdm counter whose postfix is the last stage's text,
+    elsewhere each stage as one logged line; nothing when INFO is off (``-q``)."""
+
+    def __init__(self, desc: str, stream=None):
+        self.desc, self.stream = desc, stream or sys.stderr
+        self.bar = None
+        if log().isEnabledFor(logging.INFO) and _tty(self.stream):
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=None, desc=desc, unit="stage", file=self.stream,
+                            dynamic_ncols=True, leave=True)
+
+    def __call__(self, text: str) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix_str(text, refresh=False)
+            self.bar.update(1)
+        else:
+            log().info(f"{self.desc}: {text}")
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
 def _tty(stream) -> bool:
     try:
         return bool(stream.isatty())

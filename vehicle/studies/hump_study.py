@@ -591,11 +591,12 @@ def main(args=None) -> int:
         _check_grid(speeds, lengths, full)
     except ValueError as exc:
         raise SystemExit(f"vehicle study hump: {exc}") from None
-    from vehicle.progress import log
+    from vehicle.progress import Stages
 
-    # one whole line per fleet through the ``vehicle`` logger (-q silences it)
-    study = run(speeds, lengths, full, progress=log().info,
-                overrides=getattr(args, "set", None), keep_results=False)
+    # a fleet per stage: tqdm on a terminal, whole lines in a log (-q silences it)
+    with Stages("hump study") as stages:
+        study = run(speeds, lengths, full, progress=stages,
+                    overrides=getattr(args, "set", None), keep_results=False)
     for p in write_report(study, args.out):
         print(f"  {p}")
     print("\n".join(console_lines(study.conditions, study.map)))

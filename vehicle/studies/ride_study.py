@@ -619,10 +619,11 @@ def main(args=None) -> int:
                                      description=__doc__.split("\n\n")[0])
         add_arguments(ap)
         args = ap.parse_args(args)
-    from vehicle.progress import log
+    from vehicle.progress import Stages
 
-    # one whole line per stage through the ``vehicle`` logger (-q silences it)
-    st = run(quick=bool(getattr(args, "quick", False)), progress=log().info)
+    # tqdm on a terminal, whole lines in a log (-q silences it)
+    with Stages("ride study") as stages:
+        st = run(quick=bool(getattr(args, "quick", False)), progress=stages)
     for p in write_report(st, args.out):
         print(f"  {p}")
     for case, res in st.frf.items():
