@@ -332,6 +332,12 @@ def test_kc_csv_headers_carry_units(tmp_path, kc_rigs):
             assert all(re.fullmatch(r"[a-z_]+ \[[^\]]+\]", h) for h in header), header
             cols = Result.read_csv(f)
             assert "travel" in cols or "roll" in cols
+    design = json.loads([f for f in files if f.name.endswith("_design.json")][0].read_text())
+    numbers = {k for k, v in design.items()
+               if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    assert numbers <= set(design["units"]), numbers - set(design["units"])
+    assert design["units"]["camber_gain"] == "rad/m"
+    assert design["units"]["roll_stiffness"] == "N m/rad"
     bump = [f for f in files if f.name.endswith("_bump.csv")][0]
     header = bump.read_text().splitlines()[0]
     assert "travel [m]" in header and "wheel_rate [N/m]" in header

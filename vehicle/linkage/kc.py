@@ -755,6 +755,30 @@ def _plot(path: Path, x, xlabel, panels, title) -> None:
     plt.close(fig)
 
 
+#: units of the design-point figures (:func:`design_point`; ``_design.json`` carries them)
+DESIGN_UNITS = {
+    **{k: "rad" for k in ("camber", "gamma", "toe", "caster", "kpi")},
+    **{k: "m" for k in ("scrub", "trail", "track", "wheel_centre_height", "roll_centre_height",
+                        "roll_centre_lateral", "roll_centre_height_own",
+                        "roll_centre_height_force", "spring_free_length", "spring_length",
+                        "pneumatic_trail")},
+    **{k: "rad/m" for k in ("camber_gain", "bump_steer", "caster_gain", "travel_joint_rate",
+                            "steer_per_tie_rod")},
+    **{k: "N/m" for k in ("coil_rate", "wheel_rate", "wheel_rate_closed_form",
+                          "wheel_rate_preload_term", "wheel_rate_target")},
+    **{k: "rad/N" for k in ("compliance_toe_per_fy", "compliance_camber_per_fy",
+                            "compliance_toe_per_fx", "compliance_toe_per_fy_tyre",
+                            "compliance_steer_per_fy")},
+    "half_track_gain": "1", "motion_ratio": "1", "motion_ratio_slope": "1/m",
+    "anti_braking_pct_kinematic": "%", "anti_braking_pct_force": "%",
+    "spring_force": "N", "wheel_load": "N", "sprung_corner_load": "N",
+    "roll_stiffness": "N m/rad", "roll_stiffness_closed_form": "N m/rad",
+    "tie_rod_force_per_fy": "1", "lateral_compliance": "m/N",
+    "longitudinal_compliance": "m/N", "compliance_understeer": "rad/(m/s^2)",
+    "compliance_steer_per_mz": "rad/(N m)", "compliance": "N/m per link (damping_time: s)",
+}
+
+
 def write_report(rig: KCRig, out: Path) -> list[Path]:
     """``<name>_design.json``, ``<name>_bump.csv/.png``, ``<name>_roll.csv/.png`` in ``out``
     (``<name>`` the hardpoint file's name, e.g. sedan_dw_front)."""
@@ -766,7 +790,8 @@ def write_report(rig: KCRig, out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     files = [out / f"{tag}_design.json", out / f"{tag}_bump.csv", out / f"{tag}_roll.csv",
              out / f"{tag}_bump.png", out / f"{tag}_roll.png"]
-    files[0].write_text(json.dumps(dp, indent=2))
+    files[0].write_text(json.dumps({**dp, "units": {k: DESIGN_UNITS[k] for k in dp
+                                                    if k in DESIGN_UNITS}}, indent=2))
     _write_csv(files[1], bump)
     _write_csv(files[2], roll)
     dg, mm = 180 / math.pi, 1000.0
