@@ -309,7 +309,8 @@ def test_figure_units_name_the_gradients_as_the_text_does():
 def test_a_run_summary_carries_a_unit_for_every_figure(tmp_path):
     from vehicle.scenario import run_scenario
 
-    _, summ = run_scenario("steady_turn_60kmh", tmp_path / "o", ["scenario.duration=1.5"], quiet=True)
+    _, summ = run_scenario("steady_turn_60kmh", tmp_path / "o", ["scenario.duration=1.5"],
+                           quiet=True)
     on_disk = json.loads((tmp_path / "o" / "summary.json").read_text())
     units = on_disk["units"]
     numbers = {k for k, v in on_disk.items()

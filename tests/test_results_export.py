@@ -19,7 +19,6 @@ Closed forms used:
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 
 import numpy as np

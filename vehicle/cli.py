@@ -373,7 +373,9 @@ def _cmd_mjcf(args) -> int:
     xml = export(p, make_tyre(p), contact=args.contact, version=_version())
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)
     atomic_write(args.output, lambda f: f.write(xml))
-    print(f"wrote {args.output} ({'approximate MuJoCo tyre contact' if args.contact else 'no tyre forces: see the comment at its top'})")
+    what = "approximate MuJoCo tyre contact" if args.contact else \
+        "no tyre forces: see the comment at its top"
+    print(f"wrote {args.output} ({what})")
     return 0
 
 

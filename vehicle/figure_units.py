@@ -15,7 +15,6 @@ cannot ship without its unit.
 """
 from __future__ import annotations
 
-import math
 
 #: endings of a key and their units, longest first where one ends another
 SUFFIXES: tuple[tuple[str, str], ...] = (

@@ -546,8 +546,8 @@ class Simulation:
         results = []
         for k, ci in enumerate(self._index):
             q0, v0 = ci.free_qpos, ci.free_dof
-            susp_dof = self.model.jnt_dofadr[[int(np.flatnonzero(self.model.jnt_qposadr == q)[0])
-                                              for q in ci.susp_qpos]]
+            joints = [int(np.flatnonzero(self.model.jnt_qposadr == q)[0]) for q in ci.susp_qpos]
+            susp_dof = self.model.jnt_dofadr[joints]   # the travel rates (post_channels)
             ch = _channels(t, out[:, ci.wheel_slice], qpos[:, q0:q0 + 3],
                            qpos[:, q0 + 3:q0 + 7], qvel[:, v0 + 3:v0 + 6], rec["cg"][:n, k],
                            rec["cgvel"][:n, k], qpos[:, ci.susp_qpos] * ci.susp_scale,

@@ -22,8 +22,8 @@ An axis ``path`` is a key of the override language (vehicle.overrides), the same
 takes: a vehicle key with or without ``vehicle.`` (``suspension.front.spring_rate``), a
 scenario key (``initial.speed_kmh``, ``driver.steer.amplitude``, ``road.features.0.height``)
 or ``speed_kmh`` (initial and target speed together). ``grid`` is the full product of the
-axes, ``zip`` pairs them element by element, ``lhs`` is a Latin hypercube (scipy.stats.qmc) over the ranges,
-``random`` uniform samples, both seeded.
+axes, ``zip`` pairs them element by element, ``lhs`` is a Latin hypercube over the ranges
+(scipy.stats.qmc), ``random`` uniform samples, both seeded.
 
 Checked when the file is loaded, before anything runs: every key and type of the file; the
 number of cases (at most vehicle.limits.MAX_CASES, counted before the grid is built); each
