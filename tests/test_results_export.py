@@ -291,3 +291,35 @@ def test_linkage_camber_follows_the_kc_rigs_camber_curve():
         assert abs(_steady(r, f"camber_{c}") - expected) < 5e-4, (c, s, expected)
         assert abs(expected) > 5e-3   # a camber the curve really changes (5 mrad and more)
     assert travels[0] < -0.01 < 0.01 < travels[1]   # left (inner) in rebound, right in bump
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("axle, hardpoints", [(0, "sedan_dw_front"), (1, "sedan_dw_rear")])
+def test_linkage_spring_force_is_the_kc_rigs_pad_load(axle, hardpoints):
+    """A linkage corner's spring-force channel (the coil-over through its motion ratio,
+    vehicle.post_channels) against the installed K&C rig's quasi-static pad load over the
+    bump curve (vehicle.linkage.kc: MuJoCo's own equilibrium of the same linkage and coil, no
+    gravity): 0.3 % of the design load over +-40 mm (the formula is second order in travel;
+    the coil's geometry adds third-order terms), and exactly the preloaded pad load at design.
+    The wheel-rate-only (first-order) form misses by about twice as much."""
+    from vehicle.linkage import kc
+    from vehicle.linkage.car import axle_setup
+    from vehicle.post_channels import corner_rates, suspension_forces
+    from vehicle.tyres import make_tyre
+
+    p = load_preset("sedan", {"suspension.front.type": "double_wishbone",
+                              "suspension.rear.type": "double_wishbone"})
+    tyre = make_tyre(p)
+    setup = axle_setup(p, tyre, axle)
+    bump = kc.bump_curves(kc.KCRig(setup.hp, p, tyre, setup.spring))
+    sel = np.abs(bump["travel"]) <= 0.0401
+    s = bump["travel"][sel]
+    travel = np.zeros((s.size, 4))
+    travel[:, 2 * axle] = s
+    corner = CORNERS[2 * axle]
+    got = suspension_forces(corner_rates(p, tyre), travel, np.zeros_like(travel))
+    force = got[f"spring_force_{corner}"]
+    load = setup.spring_pad_load
+    np.testing.assert_allclose(force, bump["wheel_load"][sel], atol=3e-3 * load)
+    assert force[np.argmin(np.abs(s))] == pytest.approx(load, rel=1e-6)   # rig solver tol.
+    assert np.ptp(force) > 0.3 * load     # the curve really spans the travel

@@ -7,17 +7,18 @@ records the MuJoCo state (qpos, qvel) and the tyre kernel's per-wheel output col
 and units: vehicle.results.
 
 * ``spring_force_c``, ``damper_force_c``, ``bar_force_c`` [N], per corner: the suspension's
-  forces at the wheel (wheel-equivalent, along the wheel's travel), positive pushing the body
-  up and the wheel down (a spring in compression). The spring's is the corner's sprung load
-  at design plus the wheel rate times the travel (``spring_rate``, the equivalent corner's
-  slide spring exactly: MuJoCo's joint spring about its preloaded reference), the damper's
-  the wheel damping times the travel rate; both exclude the bump stops. The anti-roll bar's
-  is ``k_bar (s_side - s_other)`` (``anti_roll_bar_rate``: MuJoCo's bar tendon, whose length
-  is the travel difference), equal and opposite on the two wheels of an axle, zero whenever
-  they travel alike. For a linkage corner (vehicle.linkage) the spring and damper forces are
-  to first order in travel (the wheel rate and damping at the design position; the coil's
-  motion ratio changes with travel and the bushings' give is not included); the bar's is
-  exact there too.
+  forces at the wheel (wheel-equivalent, along the wheel's travel: the force at the tyre that
+  balances them by virtual work), positive pushing the body up and the wheel down (a spring
+  in compression); both exclude the bump stops. The equivalent corner's, exactly: the
+  spring's is the corner's sprung load at design plus ``spring_rate`` times the travel
+  (MuJoCo's joint spring about its preloaded reference), the damper's ``damping`` times the
+  travel rate. A linkage corner's (vehicle.linkage) from its coil-over through the motion
+  ratio MR(s) of the installed K&C set-up, to second order in travel (the bushings' give is
+  not included): at design the spring's is the pad load the coil was preloaded for (the
+  corner load less the linkage's own weight at the pad). The anti-roll bar's is
+  ``k_bar (s_side - s_other)`` (``anti_roll_bar_rate``: MuJoCo's bar tendon, whose length is
+  the travel difference, on either corner type), equal and opposite on the two wheels of an
+  axle, zero whenever they travel alike.
 * ``camber_c`` [rad], per wheel: the ISO 8855 camber angle relative to the car body, positive
   with the wheel's top leaning outboard (away from the car's centre line), as a K&C rig
   measures it. It is recovered exactly from the recorded inclination ``gamma_c`` (to the
@@ -39,40 +40,64 @@ from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS
 
 @dataclass(frozen=True)
 class CornerRates:
-    """Per corner (CORNERS order), the suspension's wheel-equivalent constants: ``load`` the
-    sprung corner load at design [N], ``spring`` the wheel rate [N/m], ``damping`` the wheel
-    damping [N s/m], ``bar`` the anti-roll bar's rate [N/m] (its axle's)."""
+    """Per corner (CORNERS order), the coil-over and its installation at the design
+    position: ``coil_force`` the spring's force at design [N] (compression positive),
+    ``coil_rate`` [N/m], ``coil_damping`` [N s/m], ``motion_ratio`` MR = -dL/ds (L the coil's
+    length, s the wheel travel) and ``motion_ratio_slope`` dMR/ds [1/m]; ``bar`` the
+    anti-roll bar's rate [N/m] (its axle's). The equivalent corner's spring is at the wheel:
+    MR = 1, no slope, the coil's force its sprung corner load."""
 
-    load: np.ndarray
-    spring: np.ndarray
-    damping: np.ndarray
+    coil_force: np.ndarray
+    coil_rate: np.ndarray
+    coil_damping: np.ndarray
+    motion_ratio: np.ndarray
+    motion_ratio_slope: np.ndarray
     bar: np.ndarray
 
 
 def corner_rates(params, tyre) -> CornerRates:
-    """The :class:`CornerRates` of a car (vehicle file values and vehicle.derived's loads)."""
+    """The :class:`CornerRates` of a car: the vehicle file's rates and vehicle.derived's
+    sprung loads for an equivalent axle, the installed coil-over of the K&C set-up
+    (vehicle.linkage.car.axle_setup, cached: the one the car was built with) for a linkage
+    axle."""
+    from vehicle import names
     from vehicle.derived import derive
 
     d = derive(params, tyre)
-    axles = [params.axles[a] for a in CORNER_AXLE]
-    loads = [(d.front, d.rear)[a].sprung_corner_load for a in CORNER_AXLE]
-    return CornerRates(load=np.array(loads, float),
-                       spring=np.array([ax.spring_rate for ax in axles], float),
-                       damping=np.array([ax.damping for ax in axles], float),
-                       bar=np.array([ax.anti_roll_bar_rate for ax in axles], float))
+    rows = []
+    for a in CORNER_AXLE:
+        ax = params.axles[a]
+        if ax.type in names.LINKAGE_TYPES:
+            from vehicle.linkage.car import axle_setup
+
+            setup = axle_setup(params, tyre, a)
+            dp = setup.design
+            rows.append((dp["spring_force"], setup.spring.coil_rate, setup.spring.damping,
+                         dp["motion_ratio"], dp["motion_ratio_slope"], ax.anti_roll_bar_rate))
+        else:
+            rows.append(((d.front, d.rear)[a].sprung_corner_load, ax.spring_rate, ax.damping,
+                         1.0, 0.0, ax.anti_roll_bar_rate))
+    cols = np.array(rows, float).T
+    return CornerRates(*cols)
 
 
 def suspension_forces(rates: CornerRates, travel: np.ndarray, travel_rate: np.ndarray
                       ) -> dict[str, np.ndarray]:
     """``spring_force_c``, ``damper_force_c``, ``bar_force_c`` [N] from the travel [m] and
-    travel rate [m/s], each of shape (n, 4)."""
+    travel rate [m/s], each of shape (n, 4) (module docstring). The coil's length change is
+    -(MR s + MR' s^2 / 2), its force at the wheel the coil force times MR(s) = MR + MR' s
+    (virtual work), the damper's c MR(s)^2 ds/dt: exact for the equivalent corner (MR = 1),
+    to second order in travel for a linkage corner."""
     s = np.asarray(travel, float)
     v = np.asarray(travel_rate, float)
-    spring = rates.load + rates.spring * s
-    damper = rates.damping * v
+    r = rates
+    mr = r.motion_ratio + r.motion_ratio_slope * s
+    coil = r.coil_force + r.coil_rate * (r.motion_ratio * s + 0.5 * r.motion_ratio_slope * s * s)
+    spring = coil * mr
+    damper = r.coil_damping * mr * mr * v
     # the other wheel of the same axle: fl <-> fr, rl <-> rr
     other = [CORNERS.index(c) for c in ("fr", "fl", "rr", "rl")]
-    bar = rates.bar * (s - s[:, other])
+    bar = r.bar * (s - s[:, other])
     out = {}
     for i, c in enumerate(CORNERS):
         out[f"spring_force_{c}"] = spring[:, i]
