@@ -162,6 +162,17 @@ def version_text() -> str:
             f"Python {platform.python_version()})")
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: the text is made when asked for (it imports MuJoCo and numba)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS,
+                 help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser.exit(0, version_text() + "\n")
+
+
 class _HelpFormatter(argparse.HelpFormatter):
     """Every option's help ends with its default and choices (when it has them)."""
 
@@ -705,7 +716,7 @@ def _add(sub, cmd: Command) -> None:
 def parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="vehicle", description="Vehicle dynamics on MuJoCo.",
                  formatter_class=_HelpFormatter)
-    ap.add_argument("--version", action="version", version=version_text(),
+    ap.add_argument("--version", action=_VersionAction,
                     help="print the version (and MuJoCo's) and exit")
     _add_verbosity(ap, None)
     sub = ap.add_subparsers(dest="cmd", required=True, parser_class=_Parser,
@@ -742,7 +753,8 @@ def _main(argv) -> int:
     debug = os.environ.get("VEHICLE_DEBUG") == "1" or (args.verbose or 0) >= 2
     from vehicle.progress import log
 
-    log().debug(version_text())
+    if log().isEnabledFor(10):   # logging.DEBUG (-v)
+        log().debug(version_text())
 
     def fail(code: int, text: str) -> int:
         if debug:
