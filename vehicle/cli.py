@@ -170,7 +170,8 @@ class _VersionAction(argparse.Action):
         super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
 
     def __call__(self, parser, namespace, values, option_string=None):
-        parser.exit(0, version_text() + "\n")
+        parser._print_message(version_text() + "\n", sys.stdout)   # as argparse's own
+        parser.exit(0)
 
 
 class _HelpFormatter(argparse.HelpFormatter):

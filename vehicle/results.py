@@ -118,12 +118,12 @@ class Result:
     def to_pandas(self):
         """The channels as a ``pandas.DataFrame``: one column per channel (SI units, ISO
         8855 signs), ``time`` among them; ``df.attrs["units"]`` maps each column to its
-        unit and ``df.attrs["meta"]`` holds the metadata."""
+        unit. (The metadata stays in ``self.meta``: pandas copies ``attrs`` on every
+        operation, and a rough road's metadata is large.)"""
         import pandas as pd
 
         df = pd.DataFrame({n: np.asarray(v) for n, v in self.channels.items()})
         df.attrs["units"] = self.units()
-        df.attrs["meta"] = _jsonable(self.meta)
         return df
 
     def to_parquet(self, path: str | Path) -> Path:
