@@ -35,9 +35,9 @@ Channel definitions (signs: vehicle.conventions):
   road.
 * computed after the run from the recorded state (vehicle.post_channels, which defines them):
   per corner ``spring_force_c``, ``damper_force_c``, ``bar_force_c`` [N] the suspension's
-  wheel-equivalent forces (positive pushing the body up and the wheel down: the static
-  spring force is the corner's sprung load; the bar's is 0 while both wheels of the axle
-  travel alike), and ``camber_c`` [rad] the ISO 8855 camber angle relative to the body
+  wheel-equivalent forces (positive pushing the body up and the wheel down: an equivalent
+  corner's static spring force is its sprung load, a linkage corner's the pad load its coil
+  was preloaded for; the bar's is 0 while both wheels of the axle travel alike), and ``camber_c`` [rad] the ISO 8855 camber angle relative to the body
   (top leaning outboard positive), beside ``gamma_c``, the inclination to the road in ISO-W.
 * dimensionless channels have the unit ``1`` (ISO 80000-1), spelled so in every file.
 * ``body_twist`` [rad] (torsionally flexible bodies only): roll of the front part of the body
