@@ -607,6 +607,9 @@ ISO8855 = {
     "vx_c": "longitudinal velocity of the contact point v_X,W (wheel axis system)",
     "steer_c": "wheel steer angle δ (about the vehicle z axis)",
     "steer_command_c": "commanded wheel steer angle",
+    "spring_force": "suspension spring force (at the wheel)",
+    "damper_force": "suspension damper force (at the wheel)",
+    "bar_force": "anti-roll bar force (at the wheel)",
 }
 
 
