@@ -369,3 +369,12 @@ def test_sweep_writes_parquet_with_numbers_and_units(tmp_path):
     rows = list(csv.DictReader((tmp_path / "o" / "summary.csv").open()))
     np.testing.assert_allclose(table.column("peak_abs_ay_m_per_s2").to_numpy(),
                                [float(r["peak_abs_ay_m_per_s2"]) for r in rows], rtol=1e-12)
+
+
+def test_correlation_report_names_its_units():
+    from vehicle.correlation import correlation_units
+
+    u = correlation_units(["ay", "yaw_rate", "side_slip"])
+    assert u["nrmse"] == "1" and u["peak_time_diff"] == "s"
+    assert u["peak"] == {"ay": "m/s^2", "yaw_rate": "rad/s", "side_slip": "rad"}
+    assert u["peak_ay_mujoco"] == "m/s^2"

@@ -193,10 +193,24 @@ def cross_check(scenario, out=None, overrides=None, changes=None) -> dict:
         and all(abs(checked[c]["peak_time_diff"]) <= PEAK_TIME_TARGET
                 for c in ("ay", "yaw_rate")))
     report["peak_ay_mujoco"] = float(np.max(np.abs(mj_ch["ay"])))
+    report["units"] = correlation_units(["ay", "yaw_rate", "side_slip"])
     if out is not None:
         write_report(report, mj_ch, planar, out)
         mj.save(Path(out) / "mujoco")
     return report
+
+
+def correlation_units(channels) -> dict:
+    """The units of a correlation report's figures: per channel comparison (``nrmse`` and
+    ``r`` ratios, the peak times and their difference in s, the peaks in the channel's own
+    unit, given under ``peak``), ``targets`` and ``peak_ay_mujoco``."""
+    from vehicle.results import UNITS
+
+    return {"nrmse": "1", "r": "1", "peak_time_ref": "s", "peak_time_test": "s",
+            "peak_time_diff": "s", "peak_ref": "the channel's (peak)",
+            "peak_test": "the channel's (peak)",
+            "peak": {c: UNITS[c] for c in channels},
+            "targets.nrmse": "1", "targets.peak_time_diff_s": "s", "peak_ay_mujoco": "m/s^2"}
 
 
 def write_report(report: dict, mj: dict, planar: dict, out) -> None:
