@@ -21,8 +21,10 @@ All drawn only (render.parts), added to the visual model by render.scene:
   at 26.6 and 17.4 deg against the flat road's 22 (about +-10 % of the road's brightness).
 
 All markings are one mesh each (one draw call); they sit 8 mm above the surface they paint,
-the tint 5 mm, the builder's drawn copy of a hump 2 mm (3 mm apart: no depth fighting
-within 70 m of the camera).
+the tint 5 mm (3 mm apart: no depth fighting within 70 m of the camera). The tint covers the
+whole of a hump or table, so the builder's drawn heightfield copy of it (2 mm above the
+surface, a rectangle with flat margins) is hidden: drawing it cost 4 ms a 640x480 frame on
+llvmpipe. A step keeps its drawn copy.
 """
 from __future__ import annotations
 
@@ -44,7 +46,7 @@ LINE_WIDTH = 0.12       # m
 DASH, GAP = 3.0, 6.0    # m
 SHOULDER = 0.5          # m of asphalt outside an edge line
 PAINT_LIFT = 0.008      # m above the surface painted (over the tint bands)
-TINT_LIFT = 0.005       # m, the hump's tint bands (the builder's drawn copy lies at +2 mm)
+TINT_LIFT = 0.005       # m, the hump's tint bands
 ROUGH_LIFT = 0.012      # m, lane lines over a rough section
 TRIANGLE_BASE = 0.9     # m (assumed)
 TRIANGLE_LENGTH = 1.2   # m (assumed)
@@ -145,10 +147,22 @@ def lane_parts(road, lanes, x0: float, x1: float, tiles=(), name: str = "render_
 
 
 def _feature_band(f, road_half_width: float) -> tuple[float, float]:
-    """The lateral band [y0, y1] where a feature has its full height."""
-    lo = f.y_min + f.edge_ramp if math.isfinite(f.y_min) else -road_half_width
-    hi = f.y_max - f.edge_ramp if math.isfinite(f.y_max) else road_half_width
+    """The lateral band [y0, y1] where a feature has its full height (vehicle.road: inside
+    y_min ... y_max; it falls to zero over edge_ramp outside), clipped to the road."""
+    lo = max(f.y_min, -road_half_width)
+    hi = min(f.y_max, road_half_width)
     return lo, hi
+
+
+def _feature_kinks(f, road_half_width: float) -> list[float]:
+    """The lateral stations [m] where a feature's cross-section changes slope, from its
+    outer edge on one side to the other's: the edge ramps' feet and tops, clipped to the
+    road (one band, [-w/2, w/2], for a feature across the whole road)."""
+    ys = [-road_half_width, f.y_min - f.edge_ramp, f.y_min, f.y_max, f.y_max + f.edge_ramp,
+          road_half_width]
+    ys = sorted({min(max(y, -road_half_width), road_half_width) for y in ys
+                 if math.isfinite(y)})
+    return [y for y in ys if f.y_min - f.edge_ramp - 1e-9 <= y <= f.y_max + f.edge_ramp + 1e-9]
 
 
 def _triangle(road, x_base: float, y_c: float, length: float, base: float, direction: int,
@@ -195,21 +209,28 @@ def hump_paint_parts(road, name: str = "render_hump_paint") -> list[Part]:
     return [Part(name, "mesh", vertices=v, faces=faces, rgba=PAINT_WHITE)] if len(faces) else []
 
 
+def tinted(f, road_half_width: float) -> bool:
+    """Whether :func:`hump_tint_parts` covers feature ``f`` (humps and tables at least 20 cm
+    wide; not steps)."""
+    ys = _feature_kinks(f, road_half_width)
+    return f.type != "step" and ys[-1] - ys[0] >= 0.2
+
+
 def hump_tint_parts(road, name: str = "render_hump_tint") -> list[Part]:
-    """Height bands over every hump and table: its full-height lateral band split along x
-    where its height crosses each of HUMP_BANDS equal steps, each band a slab following the
-    surface TINT_LIFT above it, tinted from the hump's colour at its foot to a lighter red at its
+    """Height bands over every hump and table: the feature (its edge ramps included: it
+    covers the whole drawn hump, whose heightfield copy is then hidden, render.scene) split
+    along x where its centre-line height crosses each of HUMP_BANDS equal steps, each band
+    slabs following the surface TINT_LIFT above it (one per lateral stretch between the
+    edge ramps' kinks), tinted from the hump's colour at its foot to a lighter red at its
     crest -- like a contour map, so a 75 mm rise reads as one from any camera. One mesh per
     band level."""
-    # (slabs TINT_LIFT above the surface: 3 mm above the builder's drawn copy, 3 mm below
-    # the paint, so no two surfaces fight for the same depth)
+    # (slabs TINT_LIFT above the surface, 3 mm below the paint, so no two surfaces fight
+    # for the same depth)
     levels = [[] for _ in range(HUMP_BANDS)]
     for f in road.features:
-        if f.type == "step":
+        if not tinted(f, 0.5 * road.width):
             continue
-        lo, hi = _feature_band(f, 0.5 * road.width)
-        if hi - lo < 0.2:
-            continue
+        ys = _feature_kinks(f, 0.5 * road.width)
         u = np.linspace(0.0, f.length, max(40, int(f.length / 0.05)) + 1)
         z = np.abs(f.profile(u)) / abs(f.height)
         k = np.minimum((z * HUMP_BANDS).astype(int), HUMP_BANDS - 1)
@@ -218,7 +239,8 @@ def hump_tint_parts(road, name: str = "render_hump_tint") -> list[Part]:
             if i == len(u) or k[i] != k[start]:
                 xs = f.x_start + u[start:i + 1 if i < len(u) else i]
                 if len(xs) >= 2:
-                    levels[k[start]].append(_slab(road, xs, lo, hi, TINT_LIFT))
+                    levels[k[start]] += [_slab(road, xs, ya, yb, TINT_LIFT)
+                                         for ya, yb in zip(ys[:-1], ys[1:])]
                 start = i
     out = []
     for j, meshes in enumerate(levels):

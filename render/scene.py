@@ -118,6 +118,11 @@ def dress_road(scene, road, lanes, x0: float, x1: float, half_width: float) -> d
         if tile is not None:
             P.set_geom_material(scene, names.ROAD_PATCH_VISUAL.format(index=k),
                                 "render_asphalt")
+    for k, f in enumerate(road.features):
+        # a tinted hump is drawn by its tint (render.roadpaint): its heightfield copy hidden
+        copy = _find(scene, "geom", names.ROAD_PATCH_VISUAL.format(index=k))
+        if copy is not None and R.tinted(f, 0.5 * road.width):
+            copy.group = 3
     floor = _find(scene, "geom", names.FLOOR)
     if floor is not None:
         floor.group = 3

@@ -561,9 +561,11 @@ def test_drawn_detail_is_only_in_the_render_model(lane_change):
 
 def test_hump_reads_as_a_hump(hump):
     """Approaching the split hump (chase view, 1.5 s): its tint bands are in view from foot
-    to crest, each band a level of the rise (band k spans k/5 to (k+1)/5 of the 75 mm), and
-    the crest is drawn at least 40 levels brighter than the foot; from the corner camera the
-    white triangles on its slopes are in view."""
+    to crest, each band a level of the rise (band k spans k/5 to (k+1)/5 of the 75 mm on the
+    hump's profile), they cover the hump from the foot of its edge ramp (y_min - edge_ramp)
+    to the road's edge, and the crest is drawn at least 40 levels brighter than the foot;
+    the builder's heightfield copy of the hump is not drawn (the tint replaces it); from the
+    corner camera the white triangles on its slopes are in view."""
     import mujoco
 
     from vehicle.render.roadpaint import HUMP_BANDS, TINT_LIFT, hump_tint_parts
@@ -575,9 +577,11 @@ def test_hump_reads_as_a_hump(hump):
         p = part.vertices
         above = p[:, 2] - road.height(p[:, 0], p[:, 1])
         assert np.allclose(above[above > 0], TINT_LIFT)          # its top sits on the hump
-        rise = road.height(p[:, 0], p[:, 1]) / f.height
+        rise = f.profile(p[:, 0] - f.x_start) / f.height
         step = 0.06      # one 5 cm sample on the steepest slope (4.6 deg): 5 % of the rise
         assert rise.min() >= k / HUMP_BANDS - step and rise.max() <= (k + 1) / HUMP_BANDS + step
+        assert p[:, 1].min() == pytest.approx(f.y_min - f.edge_ramp)
+        assert p[:, 1].max() == pytest.approx(0.5 * road.width)
     v = View(hump, "chase", W, H, 10, times=np.array([1.5]), hud=False, note=False)
     try:
         seg = v.segmentation(1.5)
@@ -590,6 +594,8 @@ def test_hump_reads_as_a_hump(hump):
             assert px.sum() > 20, f"band {k} not in view"
             lum.append(img[px].mean())
         assert lum[-1] > lum[0] + 40, lum
+        copy = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "road_patch_0_visual")
+        assert v.gl.option.geomgroup[m.geom_group[copy]] == 0
     finally:
         v.close()
     v = View(hump, "corner", W, H, 10, times=np.array([2.3]), hud=False, note=False)
