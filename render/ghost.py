@@ -13,8 +13,10 @@ The analytic models as ghosts, each refused where it does not apply
 (:func:`applicability`, :class:`GhostNotApplicable`):
 
 * ``planar`` (:func:`planar_ghost`): the planar model (vehicle.analytic.planar) with the run's
-  recorded steer and speed, from its initial pose. It has no road and no roll: refused on a
-  road with features (humps, tables, steps), a rough road or a grade.
+  recorded steer and speed, from its initial pose, in the configuration with what the MuJoCo
+  car has (``"dynamic"``: a roll degree of freedom, tyres in series, tyre relaxation; the
+  one the correlation checks its targets on), so the ghost rolls too. It has no road:
+  refused on a road with features (humps, tables, steps), a rough road or a grade.
 * ``ride`` (:func:`ride_ghost`): the 7-DOF full-car ride model (vehicle.analytic.ride, with
   its pendulum-stiffness and unsprung-inertia terms and the lateral sway degree of freedom),
   driven by the road under the wheels along the run's recorded x. It has no steering, yaw or
@@ -47,6 +49,8 @@ GHOST_EDGE_WIDTH = 0.018     # m
 TRANSLUCENT_GROUP = 5
 MODELS = ("planar", "ride", "auto")
 STRAIGHT_STEER = math.radians(0.5)     # rad, |steer| above which the ride model is refused
+#: vehicle.analytic.planar.CONFIGURATIONS entry of the planar ghost
+PLANAR_CONFIGURATION = "dynamic"
 STRAIGHT_HEADING = math.radians(2.0)   # rad, heading change above which it is refused
 STEADY_AX = 1.0                        # m/s^2, |ax| above which it is refused ...
 AX_WINDOW = 0.25                       # s, ... as a mean over this window
@@ -153,7 +157,8 @@ def applicability(result) -> dict[str, str | None]:
     """For each analytic ghost (``planar``, ``ride``): None if it applies to ``result``,
     else why not (one sentence)."""
     road, steer = _road_reasons(result.meta or {}), _steering_reasons(result)
-    planar = ("the planar model has neither road nor roll, and " + "; ".join(road)
+    planar = ("the planar model has no road (no heave, pitch or wheel travel from it), and "
+              + "; ".join(road)
               if road else None)
     if steer:
         ride = ("the 7-DOF ride model has no steering, yaw or longitudinal load transfer, "
@@ -197,16 +202,20 @@ def _check(result, name: str) -> None:
 def planar_ghost(result, dt: float = 1e-3, check: bool = True, **planar_kw) -> dict:
     """The analytic planar model's path for ``result``'s recorded steer and speed.
 
-    The planar model (vehicle.analytic.PlanarModel, prescribed-speed mode) is built from the
-    result's vehicle parameters, driven by its ``steer`` (bicycle road-wheel angle) and
-    ``vx`` channels, and its path is placed at the result's initial x, y, yaw. Its front
-    wheels are drawn at the steer angle. ``check``: refuse a run it does not apply to.
+    The planar model (vehicle.analytic.PlanarModel, prescribed-speed mode) in its
+    :data:`PLANAR_CONFIGURATION` configuration (``planar_kw`` override its options) is built
+    from the result's vehicle parameters, driven by its ``steer`` (bicycle road-wheel angle)
+    and ``vx`` channels, and its path is placed at the result's initial x, y, yaw. Its
+    front wheels are drawn at the steer angle, its body at the model's roll angle (when the
+    model has a roll degree of freedom). ``check``: refuse a run it does not apply to.
     """
     from vehicle.analytic import PlanarModel
+    from vehicle.analytic.planar import CONFIGURATIONS
     from vehicle.params import from_dict
 
     if check:
         _check(result, "planar")
+    planar_kw = dict(CONFIGURATIONS[PLANAR_CONFIGURATION], **planar_kw)
     t = np.asarray(result["time"], float)
     t0 = float(t[0])
     steer, vx = np.asarray(result["steer"], float), np.asarray(result["vx"], float)
@@ -231,6 +240,8 @@ def planar_ghost(result, dt: float = 1e-3, check: bool = True, **planar_kw) -> d
         if k != "time" and v.ndim == 2 and v.shape[1] == time.size:
             chans[k] = v[0]
     out["channels"] = chans
+    if "roll" in chans and np.any(chans["roll"]):
+        out["roll"] = np.asarray(chans["roll"], float)      # the model's body roll, posed
     return out
 
 

@@ -199,6 +199,14 @@ def test_planar_ghost_tracks_the_mujoco_car(result):
     y = np.interp(g["time"], result["time"], result["y"])
     assert np.max(np.abs(g["y"] - y)) < 0.3           # same manoeuvre, simpler model
     assert np.max(np.abs(g["y"])) > 1.0
+    # the ghost rolls: the planar model's roll degree of freedom ("dynamic" configuration)
+    # against the MuJoCo car's roll, within 15 % of its peak (~5 % measured on this 0.5 Hz
+    # sine; a model without roll would be 100 % off), and drawn with that roll
+    roll = np.interp(g["time"], result["time"], result["roll"])
+    peak = np.max(np.abs(roll))
+    assert peak > np.radians(0.5)
+    assert np.max(np.abs(g["roll"] - roll)) < 0.15 * peak
+    assert np.array_equal(g["roll"], g["channels"]["roll"])
 
 
 # ---- determinism, side by side, commands -------------------------------------------------

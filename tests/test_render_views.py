@@ -190,7 +190,7 @@ def test_ghost_models_refused_where_they_do_not_apply(lane_change, hump):
     assert why["ride"] is None and "road" in why["planar"] and "round_top" in why["planar"]
     why = applicability(lane_change)
     assert why["planar"] is None and "steers" in why["ride"]
-    with pytest.raises(GhostNotApplicable, match=r"planar model has neither road.*--ghost ride"):
+    with pytest.raises(GhostNotApplicable, match=r"planar model has no road.*--ghost ride"):
         model_ghost(hump, "planar")
     with pytest.raises(GhostNotApplicable, match=r"ride model.*steers.*--ghost planar"):
         model_ghost(lane_change, "ride")
@@ -392,7 +392,7 @@ def test_render_command_options(hump, tmp_path, capsys):
                           "--channels", "roll,travel", "--stills", "2", "--panel"])
     assert commands.render(args) == 0
     assert out.exists() and len(list(tmp_path.glob("h_still*.png"))) == 2
-    for bad, needle in ((["--ghost", "planar"], "neither road nor roll"),
+    for bad, needle in ((["--ghost", "planar"], "planar model has no road"),
                         (["--ghost", "nofile.csv"], "one of planar, ride, auto"),
                         (["--channels", "rol"], "did you mean 'roll'"),
                         (["--stills", "-1"], "--stills -1")):
