@@ -4,7 +4,8 @@ Each takes an argparse Namespace and returns an exit code; ``add_*_arguments(par
 their options to a sub-parser:
 
     vehicle render SOURCE -o out.mp4 [--camera chase] [--width 640 --height 480 --fps 30]
-                   [--no-hud] [--panel] [--channels roll,ay,travel] [--stills N] [--shadows]
+                   [--no-hud] [--panel] [--channels roll,ay,travel] [--shadows]
+                   [--stills N | --stills-at T,T,...]
                    [--ghost planar|ride|auto|FILE.csv] [--cones FILE.csv]
                    [--cone X,Y ...] [--t-start S --t-end S] [--antialias] [--label TEXT]
     vehicle compare SOURCE_A SOURCE_B -o out.mp4 [--labels A,B] [--camera front] ...
@@ -14,7 +15,8 @@ SOURCE is a result folder (with result.npz) or a scenario (name or TOML file), w
 run first. CSV files have a header; cones need columns x, y; a ghost time, x, y, yaw (and
 optionally z, pitch, roll, travel_fl ... travel_rr). ``--channels`` chooses what the HUD and
 the panel show (default: the manoeuvre's; vehicle.render.overlay); ``--stills N`` writes N
-PNG frames beside the video.
+PNG frames beside the video, evenly spread; ``--stills-at T,T`` the frames nearest those
+times.
 """
 from __future__ import annotations
 
@@ -95,6 +97,9 @@ def add_common_arguments(p, camera: str, width: int, height: int) -> None:
                         "travel, fz, steer_wheels, or seat_aw); default: the manoeuvre's")
     p.add_argument("--stills", type=int, default=0, metavar="N",
                    help="also write N frames, evenly spread, as PNG files beside the video")
+    p.add_argument("--stills-at", default=None, metavar="T,T,...",
+                   help="also write the frames nearest these times [s] as PNG files beside "
+                        "the video (e.g. the moments of peak roll, for a report)")
     p.add_argument("--shadows", action="store_true",
                    help="real shadows of the car (about 2.5x slower on a CPU renderer)")
 
@@ -159,6 +164,16 @@ def _check_sizes(args) -> None:
             raise ValueError(f"--{k} {v}: must be > 0")
     if getattr(args, "stills", 0) < 0:
         raise ValueError(f"--stills {args.stills}: must be >= 0")
+    if getattr(args, "stills_at", None) is not None:
+        if getattr(args, "stills", 0):
+            raise ValueError("--stills and --stills-at: give one of them")
+        try:
+            args.stills = [float(x) for x in args.stills_at.split(",") if x.strip()]
+        except ValueError:
+            raise ValueError(f"--stills-at {args.stills_at!r}: comma-separated times in "
+                             "seconds, e.g. 2.2,2.6") from None
+        if not args.stills:
+            raise ValueError(f"--stills-at {args.stills_at!r}: no time given")
     out = str(getattr(args, "output", "") or "")
     if not out.lower().endswith(".gif"):
         for k in ("width", "height"):

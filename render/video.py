@@ -504,20 +504,36 @@ def still_indices(n_frames: int, n_stills: int) -> np.ndarray:
                      .astype(int))
 
 
+def still_frames(times: np.ndarray, stills) -> np.ndarray:
+    """Frame indices of the stills: ``stills`` an int N (N frames evenly spread,
+    :func:`still_indices`) or a sequence of times [s] (the frame nearest each; a time more
+    than half a frame outside the frames' interval is a ValueError naming the interval)."""
+    if np.isscalar(stills):
+        return still_indices(len(times), int(stills))
+    at = np.asarray([float(x) for x in stills], float)
+    if at.size == 0:
+        return np.zeros(0, int)
+    half = 0.5 * (times[1] - times[0]) if len(times) > 1 else 1e-9
+    bad = at[(at < times[0] - half) | (at > times[-1] + half) | ~np.isfinite(at)]
+    if bad.size:
+        raise ValueError(f"still time(s) {', '.join(f'{x:g}' for x in bad)} s: outside the "
+                         f"rendered frames, {times[0]:g} ... {times[-1]:g} s")
+    return np.unique(np.abs(times[None, :] - at[:, None]).argmin(axis=1))
+
+
 def _still_path(out, k: int, t: float) -> Path:
     out = Path(out)
     return out.with_name(f"{out.stem}_still{k + 1:02d}_t{t:.2f}s.png")
 
 
-def _run(views, panel, out, fps, gif, crf, preset, stills: int = 0) -> dict:
+def _run(views, panel, out, fps, gif, crf, preset, stills=0) -> dict:
     """Draw every frame of ``views`` side by side (+ panel) and stream it to ``out``; save
-    ``stills`` of them as PNG files beside it."""
+    ``stills`` of them (:func:`still_frames`) as PNG files beside it."""
     from PIL import Image
 
     times = views[0].times
-    if stills and out is None:
+    if (stills if np.isscalar(stills) else len(stills)) and out is None:
         raise ValueError("stills need an output path to be written beside")
-    keep = {int(i): k for k, i in enumerate(still_indices(len(times), stills))}
     written = []
     h = views[0].height
     widths = [v.width for v in views] + ([panel.width] if panel is not None else [])
@@ -526,6 +542,7 @@ def _run(views, panel, out, fps, gif, crf, preset, stills: int = 0) -> dict:
     sink = None
     draw_s = 0.0
     try:
+        keep = {int(i): k for k, i in enumerate(still_frames(times, stills))}
         if out is not None:
             sink = VideoSink(out, frame.shape[:2], fps, gif, crf, preset)
         t0 = _time.perf_counter()
@@ -572,7 +589,7 @@ def render(result, out: str | Path, camera: str = "chase", width: int = 640, hei
            t_end: float | None = None, lanes=LANES, antialias: bool = False,
            label: str | None = None, ghost_label: str | None = "ghost",
            distance: float | None = None, elevation: float | None = None,
-           stills: int = 0, note: bool = True, shadows: bool = False,
+           stills=0, note: bool = True, shadows: bool = False,
            crf: float = DEFAULT_CRF, preset: str = DEFAULT_PRESET) -> dict:
     """Render ``result`` (a Result with stored states) to ``out`` (.mp4, or .gif).
 
@@ -583,7 +600,7 @@ def render(result, out: str | Path, camera: str = "chase", width: int = 640, hei
     car; with the model's ``channels`` in them, the panel shows the model's curves dashed.
     ``cones``: [(x, y), ...]. ``camera`` one of :data:`CAMERAS`. ``stills``: also write
     that many frames, evenly spread over the interval, as PNG files beside ``out``
-    (``<stem>_still01_t2.40s.png``). ``shadows``: real shadows of the car (a shadow map;
+    (``<stem>_still01_t2.40s.png``), or a sequence of times [s]: the frames nearest them. ``shadows``: real shadows of the car (a shadow map;
     about 2.5x the drawing time on a CPU; without it the car has a drawn footprint shadow
     and contact patches). Returns frame statistics, timings, the stills' paths
     and ``camera``: the (last) free-camera parameters, for :func:`project`.
@@ -612,7 +629,7 @@ def render_side_by_side(result_a, result_b, out: str | Path, labels=("A", "B"),
                         panel: bool = True, channels=None, panel_channels=None,
                         panel_width: int | None = None, t_start=None, t_end=None, cones=None,
                         lanes=LANES, antialias: bool = False, distance=None, elevation=None,
-                        stills: int = 0, shadows: bool = False, crf: float = DEFAULT_CRF,
+                        stills=0, shadows: bool = False, crf: float = DEFAULT_CRF,
                         preset: str = DEFAULT_PRESET) -> dict:
     """Two results in one video, side by side in lockstep (e.g. with and without the
     anti-roll bar over a split hump), each ``width`` x ``height``, over their common time

@@ -375,6 +375,16 @@ def test_stills_written_at_evenly_spread_frames(lane_change, tmp_path):
         img = np.asarray(Image.open(p))
         assert img.shape == (120, 160, 3)
         assert np.abs(img.astype(int) - frames[k]).mean() < 6     # the same frame, encoded
+    # at given times: the frames nearest them (frames every 0.1 s from 0.5 s), in time order
+    info = render(lane_change, out, camera="chase", width=160, height=120, fps=10,
+                  t_start=0.5, t_end=1.5, stills=[1.23, 0.56])
+    names = [p.rsplit("/", 1)[-1] for p in info["stills"]]
+    assert names == ["dlc_still01_t0.60s.png", "dlc_still02_t1.20s.png"]
+    _, frames = decode(out)
+    for p, k in zip(info["stills"], (1, 7)):
+        img = np.asarray(Image.open(p)).astype(int)
+        assert np.abs(img - frames[k]).mean() < 6
+        assert np.abs(img - frames[k + 2]).mean() > np.abs(img - frames[k]).mean()
 
 
 def test_render_command_options(hump, tmp_path, capsys):
@@ -395,7 +405,10 @@ def test_render_command_options(hump, tmp_path, capsys):
     for bad, needle in ((["--ghost", "planar"], "planar model has no road"),
                         (["--ghost", "nofile.csv"], "one of planar, ride, auto"),
                         (["--channels", "rol"], "did you mean 'roll'"),
-                        (["--stills", "-1"], "--stills -1")):
+                        (["--stills", "-1"], "--stills -1"),
+                        (["--stills-at", "0.1,9"], "9 s: outside the rendered frames, 0 ... 0.2"),
+                        (["--stills-at", "0.1,x"], "comma-separated times"),
+                        (["--stills-at", "0.1", "--stills", "2"], "give one of them")):
         bad_out = tmp_path / "bad.mp4"
         args = ap.parse_args([str(src), "-o", str(bad_out), "--t-end", "0.2"] + bad)
         assert commands.render(args) == 2
