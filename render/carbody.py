@@ -26,8 +26,9 @@ the cars they stand for), clipped to 1.25-2.2 m:
   from behind and ahead too;
 * a glasshouse (dark glass) between windscreen and rear window, narrower at the roof
   (tumblehome), and a roof panel (paint) over it;
-* head lamps (white), a grille (dark) and tail lamps (red), so that front and rear differ
-  from every side.
+* head lamps (white), a grille (dark) and tail lamps (red), dark bumpers along the bottom
+  of both ends, and number plates (white at the front, yellow at the rear, as in the UK), so
+  that front and rear differ from every side.
 
 Wheels (:func:`wheel_parts`): a tyre (dark), a rim (silver) and five spokes on both faces,
 one of them red, so that the wheel's angle is unambiguous at any spin rate below half a
@@ -59,6 +60,11 @@ MARK = (0.90, 0.12, 0.08, 1.0)          # the one red spoke: the wheel's angle
 HEAD_LAMP = (0.98, 0.97, 0.88, 1.0)
 TAIL_LAMP = (0.85, 0.05, 0.05, 1.0)
 GRILLE = (0.10, 0.10, 0.11, 1.0)
+BUMPER = (0.12, 0.12, 0.13, 1.0)
+PLATE_FRONT = (0.95, 0.95, 0.93, 1.0)
+PLATE_REAR = (0.96, 0.78, 0.10, 1.0)
+PLATE = (0.52, 0.111)                   # m, a UK number plate (width, height)
+BUMPER_H = 0.10                         # m
 HEIGHT_PER_CG = 2.35
 HEIGHT_RANGE = (1.25, 2.2)              # m
 VAN_RATIO = 0.37                        # height / length above which the body is a van
@@ -277,6 +283,19 @@ def _lamps(s: CarShape, name: str, half_width, top, zg) -> list[Part]:
     gw = max(0.1, wf - 0.1 - lamp_w)
     parts.append(Part(f"{name}_grille", "box", size=(0.015, gw, 0.04 if not s.van else 0.06),
                       pos=(xf - 0.005, 0.0, zf - 0.01 * H), rgba=GRILLE))
+    # bumpers (dark, along the bottom of each end) and number plates (UK: white at the
+    # front, on the bumper; yellow at the rear, above it)
+    _, _, bottom, _, _ = _profile(s)
+    for end, x, w, plate, on_bumper in (("front", xf, wf, PLATE_FRONT, True),
+                                        ("rear", xr, wr, PLATE_REAR, False)):
+        out = 1.0 if end == "front" else -1.0
+        zb = zg + float(_interp(x, bottom))
+        parts.append(Part(f"{name}_bumper_{end}", "box", size=(0.03, w - 0.02, 0.5 * BUMPER_H),
+                          pos=(x - out * 0.015, 0.0, zb + 0.5 * BUMPER_H), rgba=BUMPER))
+        zp = zb + (0.5 * BUMPER_H if on_bumper else BUMPER_H + 0.5 * PLATE[1] + 0.02)
+        parts.append(Part(f"{name}_plate_{end}", "box",
+                          size=(0.01, 0.5 * PLATE[0], 0.5 * PLATE[1]),
+                          pos=(x + out * (0.02 if on_bumper else 0.0), 0.0, zp), rgba=plate))
     return parts
 
 

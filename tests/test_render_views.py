@@ -78,6 +78,32 @@ def test_wheels_visible_in_chase_and_side_views(lane_change, camera, near, share
             assert px["fl"].sum() + px["rl"].sum() < 0.1 * px["fr"].sum()
 
 
+def test_front_and_rear_tell_apart(lane_change):
+    """From behind, the yellow rear number plate and both tail lamps are in view and the
+    head lamps and the white front plate are not; from ahead, the reverse (segmentation
+    pixel counts, each shown part at least 0.05 % of the picture: 38 px; measured 47-252)."""
+    import mujoco
+
+    for camera, shown, hidden in (("chase", ("plate_rear", "tail_l", "tail_r"),
+                                   ("plate_front", "head_l", "head_r")),
+                                  ("front", ("plate_front", "head_l", "head_r"),
+                                   ("plate_rear", "tail_l", "tail_r"))):
+        v = View(lane_change, camera, W, H, 10, times=np.array([1.0]), hud=False, note=False)
+        try:
+            seg = v.segmentation(1.0)
+
+            def px(part):
+                g = mujoco.mj_name2id(v.model, mujoco.mjtObj.mjOBJ_GEOM, f"car_body_{part}")
+                assert g >= 0, part
+                return int((seg == g).sum())
+            for part in shown:
+                assert px(part) >= 0.0005 * NPX, f"{camera}: {part} {px(part)} px"
+            for part in hidden:
+                assert px(part) == 0, f"{camera}: {part} seen"
+        finally:
+            v.close()
+
+
 def test_corner_camera_shows_the_hump_side_wheels(hump):
     """On the left-track split hump the corner camera stands on the left: the left wheels
     show whole (the near front one at least 1.5 % of the picture, the rear one 0.8 %;
