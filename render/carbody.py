@@ -25,7 +25,8 @@ the cars they stand for), clipped to 1.25-2.2 m:
   outer faces and turn in by 7 cm towards the bottom, so the tyres' lower halves stand out
   from behind and ahead too;
 * a glasshouse (dark glass) between windscreen and rear window, narrower at the roof
-  (tumblehome), and a roof panel (paint) over it;
+  (tumblehome), and a roof panel (paint) over it; a van's glass ends at the B-pillar, 1.3 m
+  behind the windscreen's base, and its load space above the belt line is paint;
 * head lamps (white), a grille (dark) and tail lamps (red), dark bumpers along the bottom
   of both ends, and number plates (white at the front, yellow at the rear, as in the UK), so
   that front and rear differ from every side.
@@ -68,6 +69,7 @@ BUMPER_H = 0.10                         # m
 HEIGHT_PER_CG = 2.35
 HEIGHT_RANGE = (1.25, 2.2)              # m
 VAN_RATIO = 0.37                        # height / length above which the body is a van
+VAN_CAB = 1.3                           # m, a van's side glass behind the windscreen's base
 ARCH_MARGIN = 0.025                     # m, arch radius = tyre radius + bump clearance + this
 SIDE_INSET = 0.03                       # m, body sides this far inside the tyres' outer faces
 UNDERCUT = 0.07                         # m, the sides turn in by this below the sill line
@@ -234,18 +236,27 @@ def body_parts(s: CarShape, name: str = "body") -> list[Part]:
     f = orient_consistently(v, f)
     parts = [Part(f"{name}_paint", "mesh", vertices=v, faces=f, rgba=PAINT)]
 
-    # the glasshouse, from the windscreen base to the rear window base
-    gx = np.unique(np.concatenate([np.linspace(x_ws, x_bl, 14), [p[0] for p in roof]]))[::-1]
-    glass = []
-    for x in gx:
+    # the glasshouse, from the windscreen base to the rear window base; a van's is glass
+    # over the cab only (to the B-pillar, VAN_CAB behind the windscreen's base), paint over
+    # the load space behind it
+    x_cab = max(x_bl, x_ws - VAN_CAB) if s.van else x_bl
+    gx = np.unique(np.concatenate([np.linspace(x_ws, x_bl, 14), [p[0] for p in roof],
+                                   [x_cab]]))[::-1]
+
+    def upper(x):
         w = half_width(x) - 0.06
         z0 = zg + float(_interp(x, top)) - 0.01
         z1 = max(z0 + 0.01, zg + float(_interp(x, roof)))
         w1 = w - 0.22 * (z1 - z0) / max(H - 0.5 * H, 1e-6) * 0.5
-        glass.append(np.array([(x, w, z0), (x, w1, z1), (x, -w1, z1), (x, -w, z0)]))
-    gv, gf = _loft(glass)
-    parts.append(Part(f"{name}_glass", "mesh", vertices=gv,
-                      faces=orient_consistently(gv, gf), rgba=GLASS))
+        return np.array([(x, w, z0), (x, w1, z1), (x, -w1, z1), (x, -w, z0)])
+
+    for part, xs, rgba in (("glass", gx[gx >= x_cab - 1e-9], GLASS),
+                           ("upper", gx[gx <= x_cab + 1e-9], PAINT)):
+        if len(xs) < 2:
+            continue
+        gv, gf = _loft([upper(x) for x in xs])
+        parts.append(Part(f"{name}_{part}", "mesh", vertices=gv,
+                          faces=orient_consistently(gv, gf), rgba=rgba))
     # the roof panel over the flat of the glasshouse
     rx = [x for x in gx if x_r0 >= x >= x_r1] or [x_r0, x_r1]
     rx = np.unique(np.concatenate([[x_r0, x_r1], rx]))[::-1]

@@ -526,8 +526,9 @@ def test_user_mesh_drawn_on_the_car(lane_change, tmp_path):
 
 
 def test_generated_meshes_are_closed_and_face_outwards(hump):
-    """Every mesh render/ makes (the body's paint, glass and roof, the wheels' spokes, the
-    ghost's outline and hoops, the lane lines and hump triangles) is a closed surface (each
+    """Every mesh render/ makes (the body's paint, glass, roof and a van's upper body, the
+    wheels' spokes, the ghost's outline and hoops, the lane lines, hump tint and triangles,
+    the shadow) is a closed surface (each
     edge shared by two faces) with its faces wound outwards (positive enclosed volume, and
     render.parts.orient_consistently changes nothing): MuJoCo computes the normals that
     light them from the winding."""
@@ -545,7 +546,10 @@ def test_generated_meshes_are_closed_and_face_outwards(hump):
         shape = car_shape(p, make_tyre(p))
         assert shape.van == van
         parts = carbody.body_parts(shape) + carbody.wheel_parts(0.3, 0.2)
-        body, wheel = ghost_parts([q for q in parts[:3]], 0.3, 0.2)
+        names = [q.name for q in parts]
+        assert ("body_upper" in names) == van       # a van's load space is paint, not glass
+        body, wheel = ghost_parts([q for q in parts if q.type == "mesh"
+                                   and q.name.startswith("body_")], 0.3, 0.2)
         road = road_from_meta(hump.meta)
         parts += body + wheel + roadpaint.hump_paint_parts(road)
         parts += roadpaint.hump_tint_parts(road)
