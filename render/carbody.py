@@ -26,7 +26,8 @@ the cars they stand for), clipped to 1.25-2.2 m:
   from behind and ahead too;
 * a glasshouse (dark glass) between windscreen and rear window, narrower at the roof
   (tumblehome), and a roof panel (paint) over it; a van's glass ends at the B-pillar, 1.3 m
-  behind the windscreen's base, and its load space above the belt line is paint;
+  behind the windscreen's base, and its load space above the belt line is paint; a
+  saloon's ends 15 cm ahead of its rear window, which is glass between painted C-pillars;
 * head lamps (white), a grille (dark) and tail lamps (red), dark bumpers along the bottom
   of both ends, and number plates (white at the front, yellow at the rear, as in the UK), so
   that front and rear differ from every side.
@@ -70,6 +71,9 @@ HEIGHT_PER_CG = 2.35
 HEIGHT_RANGE = (1.25, 2.2)              # m
 VAN_RATIO = 0.37                        # height / length above which the body is a van
 VAN_CAB = 1.3                           # m, a van's side glass behind the windscreen's base
+C_PILLAR = 0.15                         # m, a saloon's side glass ends this far ahead of
+                                        # the rear window's top
+REAR_WINDOW_INSET = 0.12                # m, the C-pillars' width across the rear window
 ARCH_MARGIN = 0.025                     # m, arch radius = tyre radius + bump clearance + this
 SIDE_INSET = 0.03                       # m, body sides this far inside the tyres' outer faces
 UNDERCUT = 0.07                         # m, the sides turn in by this below the sill line
@@ -239,7 +243,8 @@ def body_parts(s: CarShape, name: str = "body") -> list[Part]:
     # the glasshouse, from the windscreen base to the rear window base; a van's is glass
     # over the cab only (to the B-pillar, VAN_CAB behind the windscreen's base), paint over
     # the load space behind it
-    x_cab = max(x_bl, x_ws - VAN_CAB) if s.van else x_bl
+    x_c = roof[2][0]                    # where the roof meets the rear window
+    x_cab = max(x_bl, x_ws - VAN_CAB) if s.van else x_c + C_PILLAR
     gx = np.unique(np.concatenate([np.linspace(x_ws, x_bl, 14), [p[0] for p in roof],
                                    [x_cab]]))[::-1]
 
@@ -257,6 +262,18 @@ def body_parts(s: CarShape, name: str = "body") -> list[Part]:
         gv, gf = _loft([upper(x) for x in xs])
         parts.append(Part(f"{name}_{part}", "mesh", vertices=gv,
                           faces=orient_consistently(gv, gf), rgba=rgba))
+    if not s.van:
+        # a saloon's rear window: glass on the painted slope between the C-pillars
+        wx = np.linspace(x_c - 0.03, x_bl + 0.04, 6)
+        sec = []
+        for x in wx:
+            (_, w1, z1) = upper(x)[1]
+            y = max(0.1, w1 - REAR_WINDOW_INSET)
+            sec.append(np.array([(x, y, z1 - 0.01), (x, y, z1 + 0.006), (x, -y, z1 + 0.006),
+                                 (x, -y, z1 - 0.01)]))
+        rv, rf = _loft(sec)
+        parts.append(Part(f"{name}_rear_window", "mesh", vertices=rv,
+                          faces=orient_consistently(rv, rf), rgba=GLASS))
     # the roof panel over the flat of the glasshouse
     rx = [x for x in gx if x_r0 >= x >= x_r1] or [x_r0, x_r1]
     rx = np.unique(np.concatenate([[x_r0, x_r1], rx]))[::-1]
@@ -273,6 +290,16 @@ def body_parts(s: CarShape, name: str = "body") -> list[Part]:
                       faces=orient_consistently(pv, pf), rgba=PAINT))
     parts += _lamps(s, name, half_width, top, zg)
     return parts
+
+
+#: body parts that are detail on the shell (not part of its outline: a ghost leaves them out)
+DETAIL_PARTS = ("rear_window",)
+
+
+def shell_parts(parts: list[Part]) -> list[Part]:
+    """The meshes of ``parts`` that make the body's shell (not its boxes or DETAIL_PARTS)."""
+    return [p for p in parts if p.type == "mesh"
+            and not any(p.name.endswith("_" + d) for d in DETAIL_PARTS)]
 
 
 def _lamps(s: CarShape, name: str, half_width, top, zg) -> list[Part]:

@@ -403,6 +403,7 @@ def build_render_model(result, *, cones=None, ghost: bool = False, lanes=LANES,
 
     from vehicle.build import CarSpec, build_scene
     from vehicle.params import from_dict
+    from vehicle.render.carbody import shell_parts
     from vehicle.render.parts import add_parts
     from vehicle.tyres import make_tyre
 
@@ -435,7 +436,7 @@ def build_render_model(result, *, cones=None, ghost: bool = False, lanes=LANES,
     cone_names = add_parts(scene, None, cone_parts(cones, road))
     ghost_names = {}
     if ghost:
-        ghost_names = add_ghost(scene, car, [p for p in body if p.type == "mesh"],
+        ghost_names = add_ghost(scene, car, shell_parts(body),
                                 tyre.unloaded_radius, getattr(tyre, "width", 0.2))
     m, keep = _compile(scene)
 

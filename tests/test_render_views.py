@@ -547,9 +547,9 @@ def test_generated_meshes_are_closed_and_face_outwards(hump):
         assert shape.van == van
         parts = carbody.body_parts(shape) + carbody.wheel_parts(0.3, 0.2)
         names = [q.name for q in parts]
-        assert ("body_upper" in names) == van       # a van's load space is paint, not glass
-        body, wheel = ghost_parts([q for q in parts if q.type == "mesh"
-                                   and q.name.startswith("body_")], 0.3, 0.2)
+        assert "body_upper" in names                # paint over a van's load space, a
+        assert ("body_rear_window" in names) != van     # saloon's C-pillars
+        body, wheel = ghost_parts(carbody.shell_parts(parts), 0.3, 0.2)
         road = road_from_meta(hump.meta)
         parts += body + wheel + roadpaint.hump_paint_parts(road)
         parts += roadpaint.hump_tint_parts(road)
