@@ -33,10 +33,14 @@ def load_source(source: str):
     src = Path(source)
     if (src / "result.npz").exists():
         return Result.load(src)
+    if src.is_dir():
+        raise ValueError(f"{source}: a folder without result.npz (a result folder is what "
+                         "`vehicle run SCENARIO --out DIR` writes)")
     from vehicle.scenario import load_scenario
 
+    sc = load_scenario(source)
     print(f"running scenario {source} ...", file=sys.stderr)
-    return load_scenario(source).run()
+    return sc.run()
 
 
 def _csv(path: str, columns: tuple[str, ...], optional: bool = False) -> dict:
@@ -79,7 +83,7 @@ def cones_from_args(args, result=None) -> list[tuple[float, float]]:
 def add_common_arguments(p, camera: str, width: int, height: int) -> None:
     from vehicle.render.cameras import CAMERAS
 
-    p.add_argument("-o", "--output", required=True, help="video file (.mp4 or .gif)")
+    p.add_argument("-o", "--output", required=True, help="video file (.mp4, .mkv, .mov, .avi: H.264; or .gif)")
     p.add_argument("--camera", default=camera, choices=CAMERAS)
     p.add_argument("--width", type=int, default=width, help="3-D view width [px]")
     p.add_argument("--height", type=int, default=height, help="3-D view height [px]")
@@ -175,6 +179,10 @@ def _check_sizes(args) -> None:
         if not args.stills:
             raise ValueError(f"--stills-at {args.stills_at!r}: no time given")
     out = str(getattr(args, "output", "") or "")
+    if out:
+        from vehicle.render.video import check_output
+
+        check_output(out)
     if not out.lower().endswith(".gif"):
         for k in ("width", "height"):
             v = getattr(args, k, None)

@@ -37,6 +37,8 @@ from vehicle.render.scene import LANES, SHADOW_LIFT, build_render_model
 
 DEFAULT_PRESET = "ultrafast"  # x264: ~5-7 ms a 640x480 frame here (veryfast ~12, medium ~25)
 DEFAULT_CRF = 23
+#: containers of the H.264 stream (ffmpeg chooses by suffix)
+VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov", ".avi")
 #: m of road drawn behind and ahead of the car per camera (View.cull); beyond, the flat
 #: asphalt stands in for a drawn rough tile and lane lines are a few pixels at most
 CULL = {"chase": (30.0, 90.0), "front": (90.0, 30.0), "driver": (10.0, 90.0),
@@ -447,12 +449,22 @@ def _mediapy():
     return mediapy
 
 
+def check_output(path) -> Path:
+    """``path`` as a Path if its suffix names a video container (VIDEO_SUFFIXES, or .gif),
+    else a ValueError saying which are."""
+    path = Path(path)
+    if path.suffix.lower() not in VIDEO_SUFFIXES + (".gif",):
+        raise ValueError(f"{path}: a video file ends in {', '.join(VIDEO_SUFFIXES)} (H.264) "
+                         "or .gif")
+    return path
+
+
 class VideoSink:
     """Streams frames to ffmpeg: H.264 (``crf``, x264 ``preset``) or GIF (by suffix)."""
 
     def __init__(self, path, shape: tuple[int, int], fps: float, gif: bool | None = None,
                  crf: float = DEFAULT_CRF, preset: str = DEFAULT_PRESET):
-        path = Path(path)
+        path = check_output(path)
         gif = path.suffix.lower() == ".gif" if gif is None else bool(gif)
         if gif and path.suffix.lower() != ".gif":
             raise ValueError(f"{path}: a GIF needs the .gif suffix")

@@ -434,13 +434,18 @@ def test_render_command_options(hump, tmp_path, capsys):
                         (["--stills", "-1"], "--stills -1"),
                         (["--stills-at", "0.1,9"], "9 s: outside the rendered frames, 0 ... 0.2"),
                         (["--stills-at", "0.1,x"], "comma-separated times"),
-                        (["--stills-at", "0.1", "--stills", "2"], "give one of them")):
+                        (["--stills-at", "0.1", "--stills", "2"], "give one of them"),
+                        (["-o", str(tmp_path / "bad.webm")], "ends in .mp4, .mkv")):
         bad_out = tmp_path / "bad.mp4"
         args = ap.parse_args([str(src), "-o", str(bad_out), "--t-end", "0.2"] + bad)
         assert commands.render(args) == 2
         err = capsys.readouterr().err
         assert needle in err and err.count("\n") == 1, err
-        assert not bad_out.exists()
+        assert not bad_out.exists() and not (tmp_path / "bad.webm").exists()
+    # a folder that holds no result is not taken for a scenario name
+    args = ap.parse_args([str(tmp_path), "-o", str(tmp_path / "x.mp4")])
+    assert commands.render(args) == 2
+    assert "a folder without result.npz" in capsys.readouterr().err
 
 
 # ---- the user's body mesh ----------------------------------------------------------------------
