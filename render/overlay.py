@@ -20,6 +20,12 @@ a channel derived here from the stored states (:data:`DERIVED`: ``seat_aw``, the
 Labels and units: vehicle.display, from the channel schema (vehicle.results): degrees,
 km/h, mm, kN at this edge, SI inside.
 
+Where the HUD shows steer (a lane change, cornering, or ``--channels`` naming a steer
+channel) and the result has the driver's ``steering_wheel_angle``, a steering-wheel gauge
+(:func:`draw_steering_wheel`) in the bottom-right corner turns with it, captioned with the
+angle: a road-wheel angle of 2-3 deg is invisible on the car, the steering wheel's 40 deg
+are not.
+
 Drawing: the HUD is a few lines of text in a darkened box (DejaVu Sans Mono from
 matplotlib's fonts; glyphs rendered once by PIL, then composed with numpy, ~1 ms a frame).
 The panel is drawn by matplotlib ONCE, for the whole rendered interval, into a background
@@ -282,9 +288,10 @@ def text_box_size(lines: list[str], size: int, margin: int = 4) -> tuple[int, in
 
 
 def draw_text_box(frame: np.ndarray, lines: list[str], corner: str = "tl", size: int = 12,
-                  colour=(255, 255, 255), shade: float = 0.45, margin: int = 4) -> None:
+                  colour=(255, 255, 255), shade: float = 0.45, margin: int = 4,
+                  inset: int = 0) -> None:
     """Write ``lines`` in a darkened box into ``frame`` (in place) at a corner
-    (``tl``, ``tr``, ``bl``, ``br``)."""
+    (``tl``, ``tr``, ``bl``, ``br``), ``inset`` more pixels from its top or bottom edge."""
     if not lines:
         return
     gl = _glyphs(int(size))
@@ -292,7 +299,7 @@ def draw_text_box(frame: np.ndarray, lines: list[str], corner: str = "tl", size:
     tw = gl.cw * max(len(s) for s in lines)
     bw, bh = min(w, tw + 2 * margin), min(h, gl.lh * len(lines) + 2 * margin)
     x0 = margin if corner[1] == "l" else max(0, w - bw - margin)
-    y0 = margin if corner[0] == "t" else max(0, h - bh - margin)
+    y0 = margin + inset if corner[0] == "t" else max(0, h - bh - margin - inset)
     box = frame[y0:y0 + bh, x0:x0 + bw]
     k = int(round(shade * 256))
     box[:] = (box.astype(np.uint16) * k >> 8).astype(np.uint8)
@@ -307,6 +314,45 @@ def draw_text_box(frame: np.ndarray, lines: list[str], corner: str = "tl", size:
         a3 = a[:region.shape[0], :region.shape[1], None]      # clipped at the frame's edge
         region[:] = ((region.astype(np.uint16) * (255 - a3) + col * a3) // 255).astype(np.uint8)
 
+
+
+#: the steering-wheel gauge: rim and spokes, the mark at the wheel's top (straight ahead)
+WHEEL_GREY, WHEEL_MARK = (205, 205, 210), (235, 45, 30)
+WHEEL_MARK_HALF = math.radians(12.0)     # half the mark's arc on the rim
+WHEEL_SPOKES = (0.0, math.pi, 1.5 * math.pi)  # from +x of the image, anticlockwise: 3, 9, 6
+
+
+def draw_steering_wheel(frame: np.ndarray, angle: float, centre, radius: float) -> None:
+    """A steering wheel as the driver sees it, turned by ``angle`` [rad] (ISO 8855: positive
+    turns left, anticlockwise on the image), into ``frame`` (in place) around ``centre``
+    (column, row) with rim radius ``radius`` [px]: a darkened disc, a light rim and three
+    spokes (at 3, 9 and 6 o'clock when straight), and a red mark on the rim at 12 o'clock
+    when straight, so the angle reads at a glance -- the mark is at
+    ``pi/2 + angle`` anticlockwise from the image's +x (column) axis."""
+    h, w = frame.shape[:2]
+    cx, cy = float(centre[0]), float(centre[1])
+    lw = max(2.0, 0.16 * radius)                 # rim and spoke width [px]
+    R = radius + lw
+    c0, c1 = max(0, int(cx - R - 2)), min(w, int(cx + R + 3))
+    r0, r1 = max(0, int(cy - R - 2)), min(h, int(cy + R + 3))
+    if c1 <= c0 or r1 <= r0:
+        return
+    xx, yy = np.meshgrid(np.arange(c0, c1) + 0.5 - cx, cy - (np.arange(r0, r1) + 0.5))
+    rr = np.hypot(xx, yy)
+    patch = frame[r0:r1, c0:c1]
+    disc = rr <= R + 1
+    patch[disc] = (patch[disc].astype(np.uint16) * 115 >> 8).astype(np.uint8)
+    rim = np.abs(rr - radius) <= 0.5 * lw
+    ink = rim | (rr <= 0.22 * radius)
+    for a in WHEEL_SPOKES:
+        ux, uy = math.cos(a + angle), math.sin(a + angle)
+        along = xx * ux + yy * uy
+        ink |= (np.abs(-xx * uy + yy * ux) <= 0.4 * lw) & (along > 0) & (rr < radius)
+    patch[ink] = WHEEL_GREY
+    phi = np.arctan2(yy, xx)
+    off = np.angle(np.exp(1j * (phi - (0.5 * math.pi + angle))))
+    mark = (np.abs(rr - radius) <= 0.75 * lw) & (np.abs(off) <= WHEEL_MARK_HALF)
+    patch[mark] = WHEEL_MARK
 
 
 def _axis_label(d: display.Display, width: int = 16) -> str:

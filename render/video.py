@@ -31,8 +31,10 @@ import numpy as np
 from vehicle.render.cameras import CAMERAS, CameraRig, project  # noqa: F401  (re-export)
 from vehicle.conventions import CORNERS
 from vehicle.render.ghost import GHOST_COLOUR_NAME, TRANSLUCENT_GROUP, ghost_arrays, ghost_state
-from vehicle.render.overlay import (PlotPanel, draw_text_box, hud_lines, members, overlay_for,
-                                    seat_aw, text_box_size)
+from vehicle import display
+from vehicle.render.overlay import (PlotPanel, channel_display, draw_steering_wheel,
+                                    draw_text_box, format_value, hud_lines, members,
+                                    overlay_for, seat_aw, text_box_size)
 from vehicle.render.scene import LANES, SHADOW_LIFT, build_render_model
 
 DEFAULT_PRESET = "ultrafast"  # x264: ~5-7 ms a 640x480 frame here (veryfast ~12, medium ~25)
@@ -48,6 +50,8 @@ CULL_DEFAULT = (60.0, 60.0)
 
 #: the skybox gradient of mjcf/scene.xml (rgb1 up, rgb2 down)
 SKY_TOP = np.array([0.55, 0.7, 0.9])
+#: HUD items after which the steering-wheel gauge is drawn
+STEER_ITEMS = ("steer", "steer_command", "steering_wheel_angle", "steer_wheels")
 SKY_BOTTOM = np.array([0.95, 0.97, 1.0])
 
 
@@ -302,7 +306,13 @@ class View:
         ch = result.channels
         self.ch_t = np.asarray(ch["time"], float)
         self.derived = self.derived_channels(self.overlay.hud + self.overlay.panel)
+        #: the steering-wheel gauge (overlay.draw_steering_wheel), drawn with the HUD where
+        #: it shows steer
+        self.wheel_gauge = "steering_wheel_angle" in ch and any(
+            it in STEER_ITEMS for it in self.hud_items)
         wanted = {"time", "speed", "yaw"} | {c for it in self.hud_items for c in members(it)}
+        if self.wheel_gauge:
+            wanted.add("steering_wheel_angle")
         self.ch = {k: np.asarray(ch[k], float) for k in wanted if k in ch}
         self.ch.update({k: v for k, v in self.derived.items() if k in wanted})
         if times is None:
@@ -423,11 +433,37 @@ class View:
                 corner = "bl"       # no room beside the HUD
         if self.label:
             draw_text_box(out, [self.label], corner, self.font_size, colour=(255, 230, 120))
+        size = max(8, int(round(0.85 * self.font_size)))
         if self.note:
-            size = max(8, int(round(0.85 * self.font_size)))
             draw_text_box(out, [self.rig.note], "br" if corner == "bl" else "bl", size,
                           colour=(225, 225, 225), shade=0.55)
+        if self.hud and self.wheel_gauge:
+            # above the note's place when that is bottom right (whether drawn or not: views
+            # side by side keep their gauges level)
+            lift = text_box_size([self.rig.note], size)[1] + 4 if corner == "bl" else 0
+            self._draw_wheel_gauge(out, vals["steering_wheel_angle"], lift)
         return out
+
+    def wheel_gauge_centre(self, lift: int = 0) -> tuple[float, float, float]:
+        """(column, row, radius) [px] of the steering-wheel gauge: bottom right, above its
+        caption (and ``lift`` px higher, above the camera note when that is there)."""
+        radius = max(10.0, self.height / 16)
+        cap_h = text_box_size(["x"], self.font_size)[1]
+        lw = max(2.0, 0.16 * radius)
+        col = self.width - 4 - (radius + lw) - 6
+        row = self.height - 4 - lift - cap_h - 6 - (radius + lw)
+        return col, row, radius
+
+    @staticmethod
+    def _caption(angle: float) -> str:
+        d = channel_display("steering_wheel_angle")
+        return (f"steering wheel {format_value(d(angle), d.unit).strip()}"
+                f"{display.pretty_unit(d.unit)}")
+
+    def _draw_wheel_gauge(self, out: np.ndarray, angle: float, lift: int) -> None:
+        draw_text_box(out, [self._caption(angle)], "br", self.font_size, inset=lift)
+        col, row, radius = self.wheel_gauge_centre(lift)
+        draw_steering_wheel(out, angle, (col, row), radius)
 
     def segmentation(self, t: float) -> np.ndarray:
         """Geom ids per pixel at time ``t`` (advances the camera filters like ``draw``);

@@ -282,8 +282,12 @@ def test_hud_numbers_are_the_channels_at_that_frame(which, request):
         with_hud = v.draw(t).copy()
         v.hud = False
         bare = v.draw(t).copy()
-        lines = v.hud_text(v.values(t))
+        vals = v.values(t)
+        lines = v.hud_text(vals)
         draw_text_box(bare, lines, "tl", v.font_size)
+        assert v.wheel_gauge == (which == "lane_change")
+        if v.wheel_gauge:
+            v._draw_wheel_gauge(bare, vals["steering_wheel_angle"], 0)
         assert np.array_equal(with_hud, bare)
     finally:
         v.close()
@@ -309,6 +313,37 @@ def test_hud_numbers_are_the_channels_at_that_frame(which, request):
         for c, n in zip(CORNERS, (fl, fr, rl, rr)):
             assert n == pytest.approx(1e3 * at(f"travel_{c}"), abs=0.051), c
         assert "seat a_w" in lines[-1] and _numbers(lines[-1])[0] > 0.05
+
+
+def test_steering_wheel_gauge_turns_with_the_steering_wheel(lane_change):
+    """Where the HUD shows steer, a steering-wheel gauge turns with the recorded
+    steering-wheel angle: its red mark (the wheel's top) sits at pi/2 + angle from the
+    image's +x axis, anticlockwise for a left turn (ISO 8855), to within 4 deg (measured
+    from the mark's pixel centroid), and its caption prints the angle in degrees. A hump
+    run (no steering) has no gauge."""
+    from vehicle.render.overlay import WHEEL_MARK
+
+    swa = lane_change["steering_wheel_angle"]
+    t_all = lane_change["time"]
+    picks = [float(t_all[np.argmax(swa)]), float(t_all[np.argmin(swa)]), 0.05]
+    assert max(swa) > math.radians(15) and min(swa) < -math.radians(15)
+    v = View(lane_change, "chase", W, H, 10, times=np.array(picks))
+    try:
+        for t in picks:
+            img = v.draw(t)
+            want = float(np.interp(t, t_all, swa))
+            col, row, radius = v.wheel_gauge_centre(0)
+            mark = np.all(img == np.array(WHEEL_MARK, np.uint8), axis=2)
+            r0, c0 = int(row - 1.5 * radius), int(col - 1.5 * radius)
+            rows, cols = np.nonzero(mark[r0:int(row + 1.5 * radius), c0:int(col + 1.5 * radius)])
+            assert rows.size > 10, f"t={t}: no mark"
+            phi = math.atan2(-(rows + r0 + 0.5 - row).mean(), (cols + c0 + 0.5 - col).mean())
+            err = (phi - (math.pi / 2 + want) + math.pi) % (2 * math.pi) - math.pi
+            assert abs(err) < math.radians(4), (t, math.degrees(phi), math.degrees(want))
+            assert np.count_nonzero(mark) == rows.size          # no mark elsewhere
+        assert f"steering wheel {math.degrees(want):+.2f}" in v._caption(want)
+    finally:
+        v.close()
 
 
 def test_seat_aw_is_the_comfort_modules_running_rms(hump):
