@@ -330,9 +330,20 @@ def set_material_rgba(scene, material: str, rgba) -> None:
 
 
 def set_lights(scene, sun: str, direction, diffuse, ambient, head_ambient, head_diffuse,
-               shadow: bool = False) -> None:
-    """The directional light ``sun`` (its direction and colours) and MuJoCo's head light."""
+               shadow: bool = False, fill_direction=None, fill: float = 0.0) -> None:
+    """The directional light ``sun`` (its direction and colours), MuJoCo's head light, and
+    with ``fill`` > 0 a directional fill light ``render_fill`` along ``fill_direction``
+    (no shadow)."""
     spec = _is_spec(scene)
+    if fill > 0:
+        kw = dict(name="render_fill", castshadow=False,
+                  dir=[float(c) for c in fill_direction], diffuse=[float(fill)] * 3)
+        if spec:
+            import mujoco
+
+            scene.worldbody.add_light(type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, **kw)
+        else:
+            scene.worldbody.add("light", directional=True, **kw)
     light = scene.light(sun) if spec else scene.find("light", sun)
     light.dir = [float(c) for c in direction]
     light.diffuse = [float(diffuse)] * 3

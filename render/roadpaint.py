@@ -18,7 +18,10 @@ All drawn only (render.parts), added to the visual model by render.scene:
   left in -x. A step gets a white line along its edge;
 * the sun: a directional light from behind and to the left, 22 deg above the horizon, and a
   weaker head light, so that the slopes of a 75 mm round-top hump (up to 4.6 deg) face it
-  at 26.6 and 17.4 deg against the flat road's 22 (about +-10 % of the road's brightness).
+  at 26.6 and 17.4 deg against the flat road's 22 (about +-10 % of the road's brightness);
+  a weak fill light from ahead and to the right, 35 deg up (the sky opposite the sun), so
+  that the car's front is not black to a camera ahead of it (body 47 -> 61 grey levels
+  from the front camera; ~0.1 ms a frame).
 
 All markings are one mesh each (one draw call); they sit 8 mm above the surface they paint,
 the tint 5 mm (3 mm apart: no depth fighting within 70 m of the camera). The tint covers the
@@ -52,6 +55,7 @@ TRIANGLE_BASE = 0.9     # m (assumed)
 TRIANGLE_LENGTH = 1.2   # m (assumed)
 SUN_ELEVATION = 22.0    # deg
 SUN_AZIMUTH = 160.0     # deg from +x: where the sun stands (behind the car, a little left)
+FILL_ELEVATION, FILL_AZIMUTH, FILL = 35.0, -30.0, 0.25   # deg, deg, diffuse level
 FINE_STEP = 0.25        # m, surface sampling of the markings over a feature
 COARSE_STEP = 20.0      # m, elsewhere (the road is a plane there)
 CHUNK = 100.0           # m of lane lines per mesh
@@ -303,7 +307,17 @@ def ground_parts(road, lanes, x0: float, x1: float, half_width: float, tiles=(),
     return out
 
 
+def _light_direction(elevation: float, azimuth: float) -> tuple[float, float, float]:
+    el, az = math.radians(elevation), math.radians(azimuth)
+    return (-math.cos(el) * math.cos(az), -math.cos(el) * math.sin(az), -math.sin(el))
+
+
 def sun_direction() -> tuple[float, float, float]:
     """Unit vector the sun's light travels along (from the sun, downwards)."""
-    el, az = math.radians(SUN_ELEVATION), math.radians(SUN_AZIMUTH)
-    return (-math.cos(el) * math.cos(az), -math.cos(el) * math.sin(az), -math.sin(el))
+    return _light_direction(SUN_ELEVATION, SUN_AZIMUTH)
+
+
+def fill_direction() -> tuple[float, float, float]:
+    """Unit vector of the weak fill light (the sky opposite the sun: ahead and right), so
+    that the car's front is not black to a camera ahead of it."""
+    return _light_direction(FILL_ELEVATION, FILL_AZIMUTH)

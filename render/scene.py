@@ -133,7 +133,8 @@ def dress_road(scene, road, lanes, x0: float, x1: float, half_width: float) -> d
     parts += R.hump_tint_parts(road) + R.hump_paint_parts(road)
     P.add_parts(scene, None, parts)
     P.set_lights(scene, "sun", R.sun_direction(), diffuse=0.8, ambient=0.0,
-                 head_ambient=0.28, head_diffuse=0.38)
+                 head_ambient=0.28, head_diffuse=0.38, fill_direction=R.fill_direction(),
+                 fill=R.FILL)
     return {p.name: (float(p.vertices[:, 0].min()), float(p.vertices[:, 0].max()))
             for p in parts if p.name.startswith("render_lanes_")}
 
