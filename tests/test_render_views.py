@@ -679,6 +679,12 @@ def test_hump_reads_as_a_hump(hump):
         assert lum[-1] > lum[0] + 40, lum
         copy = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "road_patch_0_visual")
         assert v.gl.option.geomgroup[m.geom_group[copy]] == 0
+        # a step has no tint: its drawn copy stays
+        from vehicle.render.roadpaint import tinted
+        from vehicle.road import Feature
+
+        assert tinted(f, 4.0)
+        assert not tinted(Feature("step", 10.0, 1.0, 0.05, ramp_length=0.1), 4.0)
     finally:
         v.close()
     v = View(hump, "corner", W, H, 10, times=np.array([2.3]), hud=False, note=False)
