@@ -86,9 +86,9 @@ def test_display_labels_and_units_come_from_the_schemas():
     assert SCHEMA["suspension.front"]["anti_roll_bar_rate"][3].startswith("N/m")
     assert display.parameter(BAR).text() == "front anti-roll bar rate [N/m]"
     assert display.parameter("vehicle.mass.sprung_mass").text() == "sprung mass [kg]"
-    assert display.parameter("vehicle.steering.ratio").text() == "steering ratio [-]"
+    assert display.parameter("vehicle.steering.ratio").text() == "steering ratio [1]"
     assert display.parameter("speed_kmh").text() == "speed [km/h]"
-    assert display.parameter("road.friction").text() == "road friction [-]"
+    assert display.parameter("road.friction").text() == "road friction [1]"
 
 
 def test_cell_edges_half_way_between_values():
