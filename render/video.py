@@ -29,17 +29,29 @@ from pathlib import Path
 import numpy as np
 
 from vehicle.render.cameras import CAMERAS, CameraRig, project  # noqa: F401  (re-export)
-from vehicle.render.ghost import ghost_arrays, ghost_pose
-from vehicle.render.overlay import (PANEL_CHANNELS, PlotPanel, draw_text_box, hud_lines,
-                                    text_box_size)
-from vehicle.render.scene import LANES, build_render_model
+from vehicle.conventions import CORNERS
+from vehicle.render.ghost import GHOST_COLOUR_NAME, TRANSLUCENT_GROUP, ghost_arrays, ghost_state
+from vehicle import display
+from vehicle.render.overlay import (PlotPanel, channel_display, draw_steering_wheel,
+                                    draw_text_box, format_value, hud_lines, members,
+                                    overlay_for, seat_aw, text_box_size)
+from vehicle.render.scene import LANES, SHADOW_LIFT, build_render_model
 
 DEFAULT_PRESET = "ultrafast"  # x264: ~5-7 ms a 640x480 frame here (veryfast ~12, medium ~25)
 DEFAULT_CRF = 23
+#: containers of the H.264 stream (ffmpeg chooses by suffix)
+VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov", ".avi")
+#: m of road drawn behind and ahead of the car per camera (View.cull); beyond, the flat
+#: asphalt stands in for a drawn rough tile and lane lines are a few pixels at most
+CULL = {"chase": (30.0, 90.0), "front": (90.0, 30.0), "driver": (10.0, 90.0),
+        "top": (40.0, 40.0)}
+CULL_DEFAULT = (60.0, 60.0)
 
 
 #: the skybox gradient of mjcf/scene.xml (rgb1 up, rgb2 down)
 SKY_TOP = np.array([0.55, 0.7, 0.9])
+#: HUD items after which the steering-wheel gauge is drawn
+STEER_ITEMS = ("steer", "steer_command", "steering_wheel_angle", "steer_wheels")
 SKY_BOTTOM = np.array([0.95, 0.97, 1.0])
 
 
@@ -91,6 +103,9 @@ class Offscreen:
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.con)
         self.rect = mujoco.MjrRect(0, 0, self.width, self.height)
         self.option = mujoco.MjvOption()
+        self.option.geomgroup[TRANSLUCENT_GROUP] = 1
+        self.seg_option = mujoco.MjvOption()
+        self.seg_option.geomgroup[TRANSLUCENT_GROUP] = 0
         self._buf = np.empty((self.height, self.width, 3), np.uint8)
         # MuJoCo's skybox costs ~10 ms a 640x480 frame on llvmpipe (a textured sphere
         # filling the screen before everything else): drawn instead as a per-row gradient
@@ -99,10 +114,12 @@ class Offscreen:
         if sky:
             self.scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 0
 
-    def update(self, data, cam) -> None:
+    def update(self, data, cam, segmentation: bool = False) -> None:
+        """The scene of ``data`` seen by ``cam`` (for a segmentation pass: without the
+        translucent parts)."""
         mj = self._mj
-        mj.mjv_updateScene(self.model, data, self.option, None, cam, mj.mjtCatBit.mjCAT_ALL,
-                           self.scene)
+        mj.mjv_updateScene(self.model, data, self.seg_option if segmentation else self.option,
+                           None, cam, mj.mjtCatBit.mjCAT_ALL, self.scene)
 
     def render(self, out: np.ndarray | None = None) -> np.ndarray:
         """RGB image (height, width, 3), row 0 at the top, into ``out`` if given."""
@@ -239,20 +256,39 @@ class _Replay:
         return out
 
 
-HUD_CHANNELS = ("time", "speed", "ay", "yaw_rate", "roll", "yaw")
+def quat_zyx(yaw: float, pitch: float, roll: float) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of ISO z-y-x Euler angles (vehicle.conventions)."""
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    return np.array([cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr,
+                     cy * sp * cr + sy * cp * sr, sy * cp * cr - cy * sp * sr])
+
+
+def _quat_mul(a, b) -> np.ndarray:
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
 
 
 class View:
     """One result drawn by one offscreen renderer: model, replay, camera, ghost, HUD.
 
-    ``draw(t, out)`` renders the frame at time ``t`` into ``out`` (height x width x 3).
+    ``channels``: the HUD's items (overlay names; default the manoeuvre's,
+    vehicle.render.overlay.overlay_for). ``note``: write which way the camera looks in the
+    bottom-left corner. ``draw(t, out)`` renders the frame at time ``t`` into ``out``
+    (height x width x 3).
     """
 
     def __init__(self, result, camera: str = "chase", width: int = 640, height: int = 480,
                  fps: float = 30, times=None, cones=None, ghost=None, lanes=LANES,
                  antialias: bool = False, hud: bool = True, label: str | None = None,
-                 distance: float | None = None, elevation: float | None = None):
+                 distance: float | None = None, elevation: float | None = None,
+                 channels=None, note: bool = True, shadows: bool = False):
         import mujoco
+
+        from vehicle.render.cameras import CarSize, hump_side
 
         if camera not in CAMERAS:
             raise ValueError(f"camera {camera!r}: choose one of {', '.join(CAMERAS)}")
@@ -261,54 +297,128 @@ class View:
         self.ghost = ghost_arrays(ghost) if ghost is not None else None
         self.rm = build_render_model(result, cones=cones, ghost=self.ghost is not None,
                                      lanes=lanes, antialias=antialias,
-                                     max_width=width, max_height=height)
+                                     max_width=width, max_height=height, shadows=shadows)
         self.model = self.rm.model
         self.data = mujoco.MjData(self.model)
         self.replay = _Replay(result, self.model)
+        self.overlay = overlay_for(result, channels)
+        self.hud_items = self.overlay.hud
         ch = result.channels
-        self.ch = {k: np.asarray(ch[k], float) for k in HUD_CHANNELS if k in ch}
         self.ch_t = np.asarray(ch["time"], float)
+        self.derived = self.derived_channels(self.overlay.hud + self.overlay.panel)
+        #: the steering-wheel gauge (overlay.draw_steering_wheel), drawn with the HUD where
+        #: it shows steer
+        self.wheel_gauge = "steering_wheel_angle" in ch and any(
+            it in STEER_ITEMS for it in self.hud_items)
+        wanted = {"time", "speed", "yaw"} | {c for it in self.hud_items for c in members(it)}
+        if self.wheel_gauge:
+            wanted.add("steering_wheel_angle")
+        self.ch = {k: np.asarray(ch[k], float) for k in wanted if k in ch}
+        self.ch.update({k: v for k, v in self.derived.items() if k in wanted})
         if times is None:
             times = frame_times(self.replay.t[0], self.replay.t[-1], fps)
         self.times = np.asarray(times, float)
         path = np.column_stack([np.interp(self.times, self.ch_t, ch["x"]),
                                 np.interp(self.times, self.ch_t, ch["y"])])
+        size = CarSize.of(self.rm.params, self.rm.wheel_radius)
         self.rig = CameraRig(camera, self.model, fps, path_xy=path, aspect=width / height,
-                             distance=distance, elevation=elevation)
-        self.hud, self.label = hud, label
+                             distance=distance, elevation=elevation, size=size,
+                             side=hump_side(self.rm.road))
+        self.hud, self.label, self.note = hud, label, note
         self.width, self.height = int(width), int(height)
         if camera == "wheel":   # the body shell hides the wheel's top half: see through it
-            for part in ("shell", "cabin"):
-                g = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, f"{self.rm.car}/{part}")
-                if g >= 0:
-                    self.model.geom_rgba[g, 3] = min(self.model.geom_rgba[g, 3], 0.3)
+            for g in self.rm.body_geoms:
+                self.model.geom_rgba[g, 3] = min(self.model.geom_rgba[g, 3], 0.3)
         self.gl = Offscreen(self.model, self.width, self.height)
-        self.font_size = max(9, int(round(self.height / 36)))
+        self.font_size = max(9, int(round(self.height / 40)))
         self.ride_height = float(self.rm.params.cg_height)
+
+    def derived_channels(self, items) -> dict:
+        """Channels the overlay asks for that are derived from the stored states
+        (vehicle.render.overlay.DERIVED), on the result's channel time base."""
+        out = {}
+        if "seat_aw" in items:
+            t, aw = seat_aw(self.result, self.model, self.rm.params, self.rm.chassis)
+            out["seat_aw"] = np.interp(self.ch_t, t, aw)
+        return out
 
     # values of the HUD channels at t
     def values(self, t: float) -> dict:
         return {k: float(np.interp(t, self.ch_t, v)) for k, v in self.ch.items()}
+
+    def _pose_ghost(self, t: float) -> None:
+        d, rm = self.data, self.rm
+        g = ghost_state(self.ghost, t)
+        x, y, yaw = g["x"], g["y"], g["yaw"]
+        z = g.get("z")
+        if z is None:
+            z = self.ride_height + float(np.asarray(rm.road.height(
+                np.array([x]), np.array([y]))).ravel()[0])
+        q = quat_zyx(yaw, g.get("pitch", 0.0), g.get("roll", 0.0))
+        p = np.array([x, y, z])
+        d.mocap_pos[rm.ghost_mocap] = p
+        d.mocap_quat[rm.ghost_mocap] = q
+        R = np.empty(9)
+        self._mj.mju_quat2Mat(R, q)
+        R = R.reshape(3, 3)
+        for c, k in rm.ghost_wheel_mocaps.items():
+            centre = rm.corner_pos[c] + np.array([0.0, 0.0, g.get(f"travel_{c}", 0.0)])
+            d.mocap_pos[k] = p + R @ centre
+            steer = g.get(f"steer_{c}", 0.0)
+            d.mocap_quat[k] = _quat_mul(q, (math.cos(steer / 2), 0.0, 0.0, math.sin(steer / 2)))
+
+    def _pose_shadows(self) -> None:
+        """The ground shadow and the contact patches (render.scene.add_ground_shadows) on the
+        road under the body and under each wheel centre, after the kinematics."""
+        d, rm = self.data, self.rm
+        pts = np.vstack([d.xpos[rm.chassis]] + [d.xpos[rm.wheels[c]] for c in CORNERS])
+        z = np.asarray(rm.road.height(pts[:, 0], pts[:, 1]), float) + SHADOW_LIFT
+        R = d.xmat[rm.chassis].reshape(3, 3)
+        yaw = math.atan2(R[1, 0], R[0, 0])
+        d.mocap_pos[rm.shadow_mocap] = (pts[0, 0], pts[0, 1], z[0])
+        d.mocap_quat[rm.shadow_mocap] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        for k, c in enumerate(CORNERS, 1):
+            axis = d.xmat[rm.wheels[c]].reshape(3, 3)[:, 1]          # the spin axis
+            heading = math.atan2(-axis[0], axis[1])
+            i = rm.patch_mocaps[c]
+            d.mocap_pos[i] = (pts[k, 0], pts[k, 1], z[k])
+            d.mocap_quat[i] = (math.cos(heading / 2), 0.0, 0.0, math.sin(heading / 2))
 
     def pose(self, t: float) -> dict:
         """Set the model's state to time ``t``; returns the HUD channel values."""
         mj, m, d = self._mj, self.model, self.data
         d.qpos[:] = self.replay.qpos(t)
         if self.ghost is not None:
-            x, y, yaw = ghost_pose(self.ghost, t)
-            z = self.ride_height + float(np.asarray(self.rm.road.height(
-                np.array([x]), np.array([y]))).ravel()[0])
-            d.mocap_pos[self.rm.ghost_mocap] = (x, y, z)
-            d.mocap_quat[self.rm.ghost_mocap] = (math.cos(yaw / 2), 0, 0, math.sin(yaw / 2))
+            self._pose_ghost(t)
         mj.mj_kinematics(m, d)
+        if self.rm.shadow_mocap >= 0:
+            self._pose_shadows()
+            mj.mj_kinematics(m, d)      # the mocap bodies' frames (cheap: no dynamics)
         mj.mj_comPos(m, d)
         mj.mj_camlight(m, d)
         return self.values(t)
 
+    def cull(self, x: float) -> None:
+        """Leave out the road's lane-line chunks and drawn patches beyond the camera's
+        CULL distances behind and ahead of the car at ``x`` (MuJoCo draws every geom of the
+        scene; a 600 m rough road's drawn tiles cost 25 ms a frame). Cameras that see the
+        whole path (trackside) keep everything."""
+        if self.rig.kind == "trackside" or not len(self.rm.cullable):
+            return
+        behind, ahead = CULL.get(self.rig.kind, CULL_DEFAULT)
+        ids, lo, hi = self.rm.cullable.T
+        near = (hi > x - behind) & (lo < x + ahead)
+        self.model.geom_group[ids.astype(int)] = np.where(near, 2, 3)
+
     def camera(self, vals: dict):
         pos = self.data.xpos[self.rm.chassis]
-        wheel = self.data.xpos[self.rm.wheels["fl"]]
-        return self.rig.update(pos, vals.get("yaw", 0.0), wheel)
+        self.cull(float(pos[0]))
+        wheels = self.data.xpos[[self.rm.wheels[c] for c in CORNERS]]
+        return self.rig.update(pos, vals.get("yaw", 0.0), wheels)
+
+    def hud_text(self, vals: dict) -> list[str]:
+        """The HUD's lines for channel values ``vals`` (vehicle.render.overlay.hud_lines)."""
+        return hud_lines(vals, self.hud_items)
 
     def draw(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
         vals = self.pose(t)
@@ -316,19 +426,50 @@ class View:
         out = self.gl.render(out)
         corner = "tr"
         if self.hud:
-            lines = hud_lines(vals)
+            lines = self.hud_text(vals)
             draw_text_box(out, lines, "tl", self.font_size)
             if self.label and (text_box_size(lines, self.font_size)[0] + text_box_size(
                     [self.label], self.font_size)[0] + 12 > self.width):
                 corner = "bl"       # no room beside the HUD
         if self.label:
             draw_text_box(out, [self.label], corner, self.font_size, colour=(255, 230, 120))
+        size = max(8, int(round(0.85 * self.font_size)))
+        if self.note:
+            draw_text_box(out, [self.rig.note], "br" if corner == "bl" else "bl", size,
+                          colour=(225, 225, 225), shade=0.55)
+        if self.hud and self.wheel_gauge:
+            # above the note's place when that is bottom right (whether drawn or not: views
+            # side by side keep their gauges level)
+            lift = text_box_size([self.rig.note], size)[1] + 4 if corner == "bl" else 0
+            self._draw_wheel_gauge(out, vals["steering_wheel_angle"], lift)
         return out
 
+    def wheel_gauge_centre(self, lift: int = 0) -> tuple[float, float, float]:
+        """(column, row, radius) [px] of the steering-wheel gauge: bottom right, above its
+        caption (and ``lift`` px higher, above the camera note when that is there)."""
+        radius = max(10.0, self.height / 16)
+        cap_h = text_box_size(["x"], self.font_size)[1]
+        lw = max(2.0, 0.16 * radius)
+        col = self.width - 4 - (radius + lw) - 6
+        row = self.height - 4 - lift - cap_h - 6 - (radius + lw)
+        return col, row, radius
+
+    @staticmethod
+    def _caption(angle: float) -> str:
+        d = channel_display("steering_wheel_angle")
+        return (f"steering wheel {format_value(d(angle), d.unit).strip()}"
+                f"{display.pretty_unit(d.unit)}")
+
+    def _draw_wheel_gauge(self, out: np.ndarray, angle: float, lift: int) -> None:
+        draw_text_box(out, [self._caption(angle)], "br", self.font_size, inset=lift)
+        col, row, radius = self.wheel_gauge_centre(lift)
+        draw_steering_wheel(out, angle, (col, row), radius)
+
     def segmentation(self, t: float) -> np.ndarray:
-        """Geom ids per pixel at time ``t`` (advances the camera filters like ``draw``)."""
+        """Geom ids per pixel at time ``t`` (advances the camera filters like ``draw``);
+        translucent parts (render.ghost.TRANSLUCENT_GROUP) are left out: they hide nothing."""
         vals = self.pose(t)
-        self.gl.update(self.data, self.camera(vals))
+        self.gl.update(self.data, self.camera(vals), segmentation=True)
         return self.gl.segmentation()
 
     def close(self) -> None:
@@ -344,12 +485,22 @@ def _mediapy():
     return mediapy
 
 
+def check_output(path) -> Path:
+    """``path`` as a Path if its suffix names a video container (VIDEO_SUFFIXES, or .gif),
+    else a ValueError saying which are."""
+    path = Path(path)
+    if path.suffix.lower() not in VIDEO_SUFFIXES + (".gif",):
+        raise ValueError(f"{path}: a video file ends in {', '.join(VIDEO_SUFFIXES)} (H.264) "
+                         "or .gif")
+    return path
+
+
 class VideoSink:
     """Streams frames to ffmpeg: H.264 (``crf``, x264 ``preset``) or GIF (by suffix)."""
 
     def __init__(self, path, shape: tuple[int, int], fps: float, gif: bool | None = None,
                  crf: float = DEFAULT_CRF, preset: str = DEFAULT_PRESET):
-        path = Path(path)
+        path = check_output(path)
         gif = path.suffix.lower() == ".gif" if gif is None else bool(gif)
         if gif and path.suffix.lower() != ".gif":
             raise ValueError(f"{path}: a GIF needs the .gif suffix")
@@ -393,9 +544,45 @@ def _panel_for(series, times, height, width, channels):
                      channels=channels)
 
 
-def _run(views, panel, out, fps, gif, crf, preset) -> dict:
-    """Draw every frame of ``views`` side by side (+ panel) and stream it to ``out``."""
+def still_indices(n_frames: int, n_stills: int) -> np.ndarray:
+    """Frame indices of ``n_stills`` stills evenly spread over ``n_frames`` (ends included)."""
+    if n_stills <= 0 or n_frames <= 0:
+        return np.zeros(0, int)
+    return np.unique(np.round(np.linspace(0, n_frames - 1, min(n_stills, n_frames)))
+                     .astype(int))
+
+
+def still_frames(times: np.ndarray, stills) -> np.ndarray:
+    """Frame indices of the stills: ``stills`` an int N (N frames evenly spread,
+    :func:`still_indices`) or a sequence of times [s] (the frame nearest each; a time more
+    than half a frame outside the frames' interval is a ValueError naming the interval)."""
+    if np.isscalar(stills):
+        return still_indices(len(times), int(stills))
+    at = np.asarray([float(x) for x in stills], float)
+    if at.size == 0:
+        return np.zeros(0, int)
+    half = 0.5 * (times[1] - times[0]) if len(times) > 1 else 1e-9
+    bad = at[(at < times[0] - half) | (at > times[-1] + half) | ~np.isfinite(at)]
+    if bad.size:
+        raise ValueError(f"still time(s) {', '.join(f'{x:g}' for x in bad)} s: outside the "
+                         f"rendered frames, {times[0]:g} ... {times[-1]:g} s")
+    return np.unique(np.abs(times[None, :] - at[:, None]).argmin(axis=1))
+
+
+def _still_path(out, k: int, t: float) -> Path:
+    out = Path(out)
+    return out.with_name(f"{out.stem}_still{k + 1:02d}_t{t:.2f}s.png")
+
+
+def _run(views, panel, out, fps, gif, crf, preset, stills=0) -> dict:
+    """Draw every frame of ``views`` side by side (+ panel) and stream it to ``out``; save
+    ``stills`` of them (:func:`still_frames`) as PNG files beside it."""
+    from PIL import Image
+
     times = views[0].times
+    if (stills if np.isscalar(stills) else len(stills)) and out is None:
+        raise ValueError("stills need an output path to be written beside")
+    written = []
     h = views[0].height
     widths = [v.width for v in views] + ([panel.width] if panel is not None else [])
     frame = np.zeros((h, sum(widths), 3), np.uint8)
@@ -403,10 +590,11 @@ def _run(views, panel, out, fps, gif, crf, preset) -> dict:
     sink = None
     draw_s = 0.0
     try:
+        keep = {int(i): k for k, i in enumerate(still_frames(times, stills))}
         if out is not None:
             sink = VideoSink(out, frame.shape[:2], fps, gif, crf, preset)
         t0 = _time.perf_counter()
-        for t in times:
+        for j, t in enumerate(times):
             a = _time.perf_counter()
             for i, v in enumerate(views):
                 v.draw(float(t), frame[:, cols[i]:cols[i + 1]])
@@ -415,6 +603,11 @@ def _run(views, panel, out, fps, gif, crf, preset) -> dict:
             draw_s += _time.perf_counter() - a
             if sink is not None:
                 sink.add(frame)
+            if j in keep:
+                path = _still_path(out, keep[j], float(t))
+                path.parent.mkdir(parents=True, exist_ok=True)
+                Image.fromarray(frame).save(path)
+                written.append(str(path))
     finally:
         backend = views[0].gl.backend
         c, rig = views[0].rig.cam, views[0].rig
@@ -433,50 +626,63 @@ def _run(views, panel, out, fps, gif, crf, preset) -> dict:
             "render_fps": n / wall if wall > 0 else None,
             "draw_ms_per_frame": 1e3 * draw_s / n,
             "encode_wait_ms_per_frame": 1e3 * sink.wait_s / n if sink else 0.0,
-            "backend": backend, "camera": cam}
+            "backend": backend, "camera": cam, "stills": written}
 
 
 # ---- entry points ------------------------------------------------------------------------
 def render(result, out: str | Path, camera: str = "chase", width: int = 640, height: int = 480,
            fps: int = 30, hud: bool = True, gif: bool | None = None, *, ghost=None,
-           cones=None, panel: bool = False, panel_channels=PANEL_CHANNELS,
+           cones=None, panel: bool = False, channels=None, panel_channels=None,
            panel_width: int | None = None, t_start: float | None = None,
            t_end: float | None = None, lanes=LANES, antialias: bool = False,
            label: str | None = None, ghost_label: str | None = "ghost",
            distance: float | None = None, elevation: float | None = None,
+           stills=0, note: bool = True, shadows: bool = False,
            crf: float = DEFAULT_CRF, preset: str = DEFAULT_PRESET) -> dict:
     """Render ``result`` (a Result with stored states) to ``out`` (.mp4, or .gif).
 
-    ``width`` x ``height`` is the 3-D view; ``panel=True`` adds the plots of
-    ``panel_channels`` to its right (``panel_width``, default 0.6 ``width``). ``ghost``:
-    arrays time/x/y/yaw (vehicle.render.ghost) drawn as a translucent car; ``cones``:
-    [(x, y), ...]. ``camera`` one of :data:`CAMERAS`. Returns frame statistics, timings and
-    ``camera``: the (last) free-camera parameters, for :func:`project`.
+    ``width`` x ``height`` is the 3-D view; ``panel=True`` adds channel plots to its right
+    (``panel_width``, default 0.6 ``width``). ``channels``: the HUD's and the panel's items
+    (vehicle.render.overlay; default: the manoeuvre's); ``panel_channels`` the panel's
+    alone. ``ghost``: ghost arrays (vehicle.render.ghost) drawn as a translucent, outlined
+    car; with the model's ``channels`` in them, the panel shows the model's curves dashed.
+    ``cones``: [(x, y), ...]. ``camera`` one of :data:`CAMERAS`. ``stills``: also write
+    that many frames, evenly spread over the interval, as PNG files beside ``out``
+    (``<stem>_still01_t2.40s.png``), or a sequence of times [s]: the frames nearest them. ``shadows``: real shadows of the car (a shadow map;
+    about 2.5x the drawing time on a CPU; without it the car has a drawn footprint shadow
+    and contact patches). Returns frame statistics, timings, the stills' paths
+    and ``camera``: the (last) free-camera parameters, for :func:`project`.
     """
+    ghost = ghost_arrays(ghost) if ghost is not None else None
     view = View(result, camera, width, height, fps,
                 times=_times(result, fps, t_start, t_end), cones=cones, ghost=ghost,
                 lanes=lanes, antialias=antialias, hud=hud,
                 label=_label(label, ghost_label if ghost is not None else None),
-                distance=distance, elevation=elevation)
+                distance=distance, elevation=elevation, channels=channels, note=note,
+                shadows=shadows)
     pnl = None
     if panel:
-        series = [("", result.channels)]
+        series = [("MuJoCo" if ghost is not None else "", dict(result.channels,
+                                                              **view.derived))]
+        if ghost is not None and ghost.get("channels"):
+            series.append((ghost_label or "ghost", ghost["channels"]))
         pnl = _panel_for(series, view.times, height, _even(panel_width or 0.6 * width),
-                         panel_channels)
-    return _run([view], pnl, out, fps, gif, crf, preset)
+                         panel_channels or view.overlay.panel)
+    return _run([view], pnl, out, fps, gif, crf, preset, stills)
 
 
 def render_side_by_side(result_a, result_b, out: str | Path, labels=("A", "B"),
                         camera: str = "front", width: int = 480, height: int = 360,
                         fps: int = 30, hud: bool = True, gif: bool | None = None, *,
-                        panel: bool = True, panel_channels=("roll", "ay", "travel_fl",
-                                                            "travel_fr"),
+                        panel: bool = True, channels=None, panel_channels=None,
                         panel_width: int | None = None, t_start=None, t_end=None, cones=None,
                         lanes=LANES, antialias: bool = False, distance=None, elevation=None,
-                        crf: float = DEFAULT_CRF, preset: str = DEFAULT_PRESET) -> dict:
+                        stills=0, shadows: bool = False, crf: float = DEFAULT_CRF,
+                        preset: str = DEFAULT_PRESET) -> dict:
     """Two results in one video, side by side in lockstep (e.g. with and without the
     anti-roll bar over a split hump), each ``width`` x ``height``, over their common time
-    interval; ``panel`` adds both results' ``panel_channels`` overlaid, on the right."""
+    interval; ``panel`` adds both results' channels overlaid, on the right (``channels``
+    and ``panel_channels`` as in :func:`render`, default the first result's manoeuvre)."""
     ta, tb = _state_span(result_a), _state_span(result_b)
     lo = max(ta[0], tb[0], -math.inf if t_start is None else t_start)
     hi = min(ta[1], tb[1], math.inf if t_end is None else t_end)
@@ -486,17 +692,18 @@ def render_side_by_side(result_a, result_b, out: str | Path, labels=("A", "B"),
         for r, lab in zip((result_a, result_b), labels):
             views.append(View(r, camera, width, height, fps, times=times, cones=cones,
                               lanes=lanes, antialias=antialias, hud=hud, label=lab,
-                              distance=distance, elevation=elevation))
+                              distance=distance, elevation=elevation, channels=channels,
+                              note=not views, shadows=shadows))
     except Exception:
         for v in views:
             v.close()
         raise
     pnl = None
     if panel:
-        series = [(labels[0], result_a.channels), (labels[1], result_b.channels)]
+        series = [(lab, dict(v.result.channels, **v.derived)) for lab, v in zip(labels, views)]
         pnl = _panel_for(series, times, height, _even(panel_width or 0.75 * width),
-                         panel_channels)
-    return _run(views, pnl, out, fps, gif, crf, preset)
+                         panel_channels or views[0].overlay.panel)
+    return _run(views, pnl, out, fps, gif, crf, preset, stills)
 
 
 def iter_frames(result, camera: str = "chase", width: int = 320, height: int = 240,
@@ -530,7 +737,8 @@ def _times(result, fps, t_start, t_end):
 
 
 def _label(label, ghost_label):
-    parts = [p for p in (label, f"{ghost_label} (orange)" if ghost_label else None) if p]
+    parts = [p for p in (label, f"{ghost_label} ({GHOST_COLOUR_NAME})" if ghost_label
+                         else None) if p]
     return "  ".join(parts) or None
 
 

@@ -18,8 +18,6 @@ from vehicle.render.cameras import project
 from vehicle.render.video import RenderError, View, frame_times, iter_frames, render
 
 W, H = 320, 240
-#: the car's body colour (mjcf/car.xml, class body_visual): 0.13 0.32 0.62
-BODY_RGB = np.array([0.13, 0.32, 0.62]) * 255
 
 
 @pytest.fixture(scope="module")
@@ -46,8 +44,9 @@ def decode(path):
 
 
 def body_mask(frame):
-    """Pixels of the car's blue body: blue dominant with the body's chroma (the sky, grey
-    road, white lines, yellow humps and the orange ghost are all far from it)."""
+    """Pixels of the car's blue paint (render.carbody.PAINT): blue dominant with its chroma
+    (the sky, the grey road, white lines, red humps and the magenta ghost are all far from
+    it)."""
     f = frame.astype(float)
     r, g, b = f[..., 0], f[..., 1], f[..., 2]
     return (b > 70) & (b > 2.2 * r) & (b > 1.35 * g)
@@ -56,6 +55,12 @@ def body_mask(frame):
 def centroid(mask):
     rows, cols = np.nonzero(mask)
     return np.array([cols.mean(), rows.mean()]) if rows.size else np.array([np.nan, np.nan])
+
+
+def box_centre(mask):
+    """Centre of the bounding box of a mask's pixels (column, row)."""
+    rows, cols = np.nonzero(mask)
+    return np.array([0.5 * (cols.min() + cols.max()), 0.5 * (rows.min() + rows.max())])
 
 
 def assert_not_blank(frames, threshold=8.0):
@@ -123,7 +128,7 @@ def test_side_view_follows_the_trajectory(result, tmp_path):
     and its pixel displacement is the projection of its world displacement (pinhole model
     with MuJoCo's free-camera geometry) within 3 px + 3 %."""
     out = tmp_path / "side.mp4"
-    info = render(result, out, camera="side", width=W, height=H, fps=10, hud=False,
+    info = render(result, out, camera="trackside", width=W, height=H, fps=10, hud=False,
                   t_start=0.5, t_end=2.0)
     meta, frames = decode(out)
     times = frame_times(0.0, 2.0, 10, 0.5, 2.0)
@@ -153,12 +158,12 @@ def test_ghost_drawn_where_its_trajectory_says(result, tmp_path):
     cones = [(x_cone, -2.5)]
     v = View(result, "top", W, H, 5, times=times, ghost=ghost, cones=cones, hud=False)
     try:
-        car, gh = set(v.rm.car_geoms.tolist()), set(v.rm.ghost_geoms.tolist())
+        car, gh = v.rm.body_geoms, v.rm.ghost_body_geoms
         expected_ghost_px = []
         for t in times:
             seg = v.segmentation(float(t))
-            c_car = centroid(np.isin(seg, list(car)))
-            c_gh = centroid(np.isin(seg, list(gh)))
+            c_car = box_centre(np.isin(seg, car))     # the body, and the ghost body's outline:
+            c_gh = box_centre(np.isin(seg, gh))       # rectangles about the same centre
             p = np.array([at(result, n, [t])[0] for n in ("x", "y", "z")])
             q = p + [0.0, dy, 0.0]
             cam = {k: getattr(v.rig.cam, k) for k in ("lookat", "distance", "azimuth",
@@ -181,7 +186,8 @@ def test_ghost_drawn_where_its_trajectory_says(result, tmp_path):
     assert len(frames) == len(times)
     for f, (c, r) in zip(frames, expected_ghost_px):
         patch = f[int(r) - 3:int(r) + 4, int(c) - 3:int(c) + 4].reshape(-1, 3).mean(axis=0)
-        assert patch[0] > patch[2] + 30, f"no orange ghost at ({c:.0f}, {r:.0f}): {patch}"
+        assert min(patch[0], patch[2]) > patch[1] + 30, \
+            f"no magenta ghost at ({c:.0f}, {r:.0f}): {patch}"
 
 
 def test_planar_ghost_tracks_the_mujoco_car(result):
@@ -193,6 +199,14 @@ def test_planar_ghost_tracks_the_mujoco_car(result):
     y = np.interp(g["time"], result["time"], result["y"])
     assert np.max(np.abs(g["y"] - y)) < 0.3           # same manoeuvre, simpler model
     assert np.max(np.abs(g["y"])) > 1.0
+    # the ghost rolls: the planar model's roll degree of freedom ("dynamic" configuration)
+    # against the MuJoCo car's roll, within 15 % of its peak (~5 % measured on this 0.5 Hz
+    # sine; a model without roll would be 100 % off), and drawn with that roll
+    roll = np.interp(g["time"], result["time"], result["roll"])
+    peak = np.max(np.abs(roll))
+    assert peak > np.radians(0.5)
+    assert np.max(np.abs(g["roll"] - roll)) < 0.15 * peak
+    assert np.array_equal(g["roll"], g["channels"]["roll"])
 
 
 # ---- determinism, side by side, commands -------------------------------------------------
