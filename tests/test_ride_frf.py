@@ -38,7 +38,8 @@ def sedan(sedan_tyre):
             "full": RideModel(p, tyre, gravity=True, unsprung_inertia=True, lateral=True,
                               yaw=True, longitudinal=True, crossfall=True,
                               driver_preview=10.0, gyroscopic=True, aligning=True,
-                              steering_lag=True, driver_sample=0.005, slip_rms=0.003),
+                              steering_lag=True, driver_sample=0.005, slip_rms=0.003,
+                              integrator_step=1e-3),
             "mf": _magic_formula_model()}
 
 
