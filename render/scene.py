@@ -398,8 +398,11 @@ def _drawn_geoms_of(m, body: int) -> np.ndarray:
 
 def build_render_model(result, *, cones=None, ghost: bool = False, lanes=LANES,
                        antialias: bool = False, max_width: int = 1280,
-                       max_height: int = 720, shadows: bool = False) -> RenderModel:
-    """Rebuild ``result``'s scene (one car) with the drawn extras; see the module docstring."""
+                       max_height: int = 720, shadows: bool = False,
+                       edit=None) -> RenderModel:
+    """Rebuild ``result``'s scene (one car) with the drawn extras; see the module docstring.
+    ``edit``: a function given the scene's ``mujoco.MjSpec`` before it is compiled (a caller's
+    own cameras, say)."""
     import mujoco
 
     from vehicle.build import CarSpec, build_scene
@@ -439,6 +442,8 @@ def build_render_model(result, *, cones=None, ghost: bool = False, lanes=LANES,
     if ghost:
         ghost_names = add_ghost(scene, car, shell_parts(body),
                                 tyre.unloaded_radius, getattr(tyre, "width", 0.2))
+    if edit is not None:
+        edit(scene)
     m, keep = _compile(scene)
 
     def gid(n):

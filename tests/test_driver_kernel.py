@@ -24,7 +24,7 @@ from vehicle.scenario import list_scenarios, load_scenario
 MASS, RADIUS = 1500.0, 0.31
 
 
-def _observations(n=600, dt=0.005, speed=22.0, seed=0):
+def observations(n=600, dt=0.005, speed=22.0, seed=0):
     """A car weaving along x with speed changes: (t, x, y, yaw, vx, vy, yaw_rate,
     road_load_torque) rows."""
     rng = np.random.default_rng(seed)
@@ -64,7 +64,7 @@ def test_every_shipped_scenario_driver(name):
     sc = load_scenario(name)
     params = sc.vehicle()
     speed = max(sc.initial_speed, 1.0)
-    _compare(sc.driver(params), _observations(speed=speed))
+    _compare(sc.driver(params), observations(speed=speed))
 
 
 PROFILES = [
@@ -82,7 +82,7 @@ PROFILES = [
 @pytest.mark.parametrize("k", range(len(PROFILES)))
 def test_profiles_through_steering_and_torque(k):
     prof = PROFILES[k]
-    obs = _observations()
+    obs = observations()
     _compare(D.Driver(D.Steering(prof), D.OpenLoopTorque(prof, prof)), obs)
     _compare(D.Driver(D.Steering(prof, at="steering_wheel", ratio=15.3, rate_limit=0.4),
                       D.SpeedPI(D.Scaled(prof, 100.0, 20.0), kp=1.7, ki=0.4, brake_gain=1.3)),
@@ -90,7 +90,7 @@ def test_profiles_through_steering_and_torque(k):
 
 
 def test_release_by_time_and_by_distance():
-    obs = _observations()
+    obs = observations()
     for rel in (D.Release(D.SpeedPI(D.Constant(25.0)), time=1.2),
                 D.Release(D.OpenLoopTorque(D.Constant(200.0), D.Constant(50.0)), x=30.0)):
         _compare(D.Driver(D.Steering(D.Constant(0.01)), rel), obs)
@@ -98,7 +98,7 @@ def test_release_by_time_and_by_distance():
 
 @pytest.mark.parametrize("method", ["pure_pursuit", "stanley"])
 def test_path_followers_on_polylines_and_circles(method):
-    obs = _observations(n=900)
+    obs = observations(n=900)
     line = D.Polyline.from_function(lambda x: 1.5 * math.tanh((x - 40.0) / 8.0), -5.0, 140.0,
                                     ds=0.5)
     params = load_preset("sedan")

@@ -65,7 +65,7 @@ def _place_on_grade(sim, grade):
     """Car at rest, pitched to the road and at design height above it (exact geometry:
     every wheel centre at its design height along the road normal)."""
     sim.reset(speeds=0.0)
-    ci = sim._index[0]
+    ci = sim.car_index[0]
     phi = math.atan(grade)
     h = ci.params.cg_height
     q = sim.data.qpos

@@ -162,7 +162,7 @@ def test_bad_state_mid_run_raises_diverged_with_time(sim):
         def __call__(self, t):
             if t >= t_bad and not self.done:
                 self.done = True
-                sim.data.qvel[sim._index[0].free_dof + 2] = math.nan
+                sim.data.qvel[sim.car_index[0].free_dof + 2] = math.nan
             return 0.0
 
     sim.reset(speeds=10.0)

@@ -111,7 +111,7 @@ def _half_car(p):
 
 def _free_run(sim, dof_offset, value, duration):
     sim.reset(speeds=0.0)
-    sim.data.qvel[sim._index[0].free_dof + dof_offset] = value
+    sim.data.qvel[sim.car_index[0].free_dof + dof_offset] = value
     mujoco.mj_forward(sim.model, sim.data)
     return sim.run(duration, Driver(), output_dt=0.005)
 

@@ -96,7 +96,7 @@ def test_named_physics_access_wraps_the_same_data(make_sim):
 def _upside_down_height(s: Simulation, seconds: float) -> float:
     s.reset()
     q = s.data.qpos
-    ci = s._index[0]
+    ci = s.car_index[0]
     q[ci.free_qpos + 2] = 0.5
     q[ci.free_qpos + 3:ci.free_qpos + 7] = (0.0, 1.0, 0.0, 0.0)    # rolled 180 deg
     mujoco.mj_forward(s.model, s.data)
@@ -127,7 +127,7 @@ def test_brake_spins_a_free_wheel_down_at_the_coulomb_rate(make_sim):
     s = make_sim()
     p = s.cars[0].params
     s.reset()
-    ci = s._index[0]
+    ci = s.car_index[0]
     s.data.qpos[ci.free_qpos + 2] = 20.0
     for wb in s.wheels:
         s.data.qvel[wb.spin_dof] = 30.0

@@ -53,11 +53,11 @@ def _upright_steer(sim, corner):
 def test_settles_at_design(sims, kind):
     sim = sims[kind]
     eq = Simulation(make_car("sedan"))
-    assert sim._index[0].mass == pytest.approx(eq._index[0].mass, rel=1e-9)
+    assert sim.car_index[0].mass == pytest.approx(eq.car_index[0].mass, rel=1e-9)
     sim.reset()
     r = sim.run(2.0, Driver())
     fz = sum(r[f"fz_{c}"][-1] for c in CORNERS)
-    assert fz == pytest.approx(sim._index[0].mass * GRAVITY, rel=0.005)
+    assert fz == pytest.approx(sim.car_index[0].mass * GRAVITY, rel=0.005)
     assert abs(r["heave"][-1]) < 0.005
     for c in CORNERS:
         assert abs(r[f"travel_{c}"][-1]) < 0.005, c

@@ -231,7 +231,7 @@ def test_bounce_and_pitch_frequencies_match_the_half_car(undamped):
     sim = undamped
     p, tyre = sim.cars[0].params, sim.cars[0].tyre
     sim.reset(speeds=0.0)
-    ci = sim._index[0]
+    ci = sim.car_index[0]
     v0 = np.array([0.1, 0.08])  # m/s up, rad/s nose down: both modes, about 15 mm and 10 mrad
     sim.data.qvel[ci.free_dof + 2], sim.data.qvel[ci.free_dof + 4] = v0
     # each wheel starts with its quasi-static share k_s / (k_s + k_t) of the body's motion
@@ -511,8 +511,9 @@ def test_vehicle_info_and_tyre_commands(params, capsys):
                      "--json"]) == 0
         out = json.loads(capsys.readouterr().out)
         kya = _c(tir, "PKY1") * fz0 * math.sin(_c(tir, "PKY4") * math.atan(1 / _c(tir, "PKY2")))
-        assert out["cornering_stiffness_N_per_rad"] == pytest.approx(-kya, rel=1e-3)
-        assert out["slip_stiffness_N"] == pytest.approx(_c(tir, "PKX1") * fz0, rel=1e-5)
+        # MFeval's signed stiffnesses at the file's own conditions (its side, LONGVL)
+        assert out["Kya_N_per_rad"] == pytest.approx(kya, rel=1e-3)
+        assert out["Kxk_N"] == pytest.approx(_c(tir, "PKX1") * fz0, rel=1e-5)
 
 
 def test_run_a_shipped_scenario_with_another_preset(tmp_path):

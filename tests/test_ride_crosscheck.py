@@ -104,7 +104,7 @@ def _free_frequency(sim, model, mode, amplitude, duration):
     vel = v / abs(v[k]) * amplitude * w
     sim.reset(speeds=0.0)
     m, d = sim.model, sim.data
-    free = sim._index[0].free_dof
+    free = sim.car_index[0].free_dof
     d.qvel[free + 2] = vel[0]               # heave rate (world z)
     d.qvel[free + 4] = vel[1]               # pitch rate (body y: nose down +)
     d.qvel[free + 3] = vel[2]               # roll rate (body x: right side down +)

@@ -30,13 +30,13 @@ def flat(make_sim):
 @pytest.mark.parametrize("speed", [20 / 3.6, 72 / 3.6, 130 / 3.6])
 def test_first_observation_has_the_reset_speed(flat, speed):
     flat.reset(speeds=speed)
-    obs = flat._observe(0)
+    obs = flat.observations()[0]
     assert obs["vx"] == pytest.approx(speed, rel=1e-9)
     assert obs["vy"] == pytest.approx(0.0, abs=1e-9)
     # the tyre kernel ran at reset: loads carry the car (Newton, vertical; 1 %: the unsprung
     # parts' share of the static deflections is exact, the rest is the settling at t = 0)
     fz = flat.pipeline.out[:, 0].sum()
-    assert fz == pytest.approx(flat._index[0].mass * 9.80665, rel=0.01)
+    assert fz == pytest.approx(flat.car_index[0].mass * 9.80665, rel=0.01)
 
 
 @pytest.mark.parametrize("speed,grade", [(72 / 3.6, 0.0), (20 / 3.6, 0.0), (15.0, 0.05)])
@@ -53,7 +53,7 @@ def test_cruise_starts_in_equilibrium(make_sim, speed, grade):
     # loaded and the rolling one, 1.3 % apart, and the load shift under drive)
     p = sim.cars[0].params
     if grade == 0.0:
-        m = sim._index[0].mass
+        m = sim.car_index[0].mass
         hold = p["tyre.fiala.rolling_resistance"] * m * 9.80665 * p["tyre.fiala.unloaded_radius"]
         assert r["drive_command"][0] == pytest.approx(hold, rel=0.03)
 

@@ -118,7 +118,7 @@ def test_tyre_loads_at_rest_carry_the_weight():
     suspension sits at its design travel (0 within 1 mm)."""
     physics = env_of("path_following").physics
     physics.reset_to(0.0)
-    mass = physics.simulation._index[0].mass
+    mass = physics.simulation.car_index[0].mass
     assert physics.tyre_loads().sum() == pytest.approx(mass * GRAVITY, rel=1e-3)
     np.testing.assert_allclose(physics.suspension_travel(), 0.0, atol=1e-3)
     assert physics.speed() == 0.0 and physics.roll() == 0.0 and physics.pitch() == 0.0

@@ -255,7 +255,7 @@ def seat_acceleration(result, sim, car: int = 0, point: SeatPoint | None = None)
     st = result.states
     if not st:
         raise ValueError("the result holds no recorded states (run with record_states=True)")
-    ci = sim._index[car]
+    ci = sim.car_index[car]
     m = sim.model
     q0, v0 = ci.free_qpos, ci.free_dof
     # the chassis frame in the root (free-joint) frame: identity for vehicle.build's cars,

@@ -14,7 +14,7 @@ The state at the start of a run is complete: reset and run evaluate it with mj_f
 tyre kernel and mj_subtreeVel, so the drivers' first observation (with ``road_load_torque``,
 the wheel torque that holds the present speed), the tyre outputs and every channel's first
 sample are those of the car at that instant; after a reset, the wheels' longitudinal slips
-start at their steady values for the first command (``_settle_slips``).
+start at their steady values for the first command (``settle_slips``).
 
 A run checks its timestep against the car's largest stable one (vehicle.stability; refused
 above it) and its road against the contact model's validity (vehicle.enveloping; warned).
@@ -103,7 +103,12 @@ class SimulationDiverged(RuntimeError):
 
 
 @dataclass
-class _CarIndex:
+class CarIndex:
+    """Where one car of a Simulation lives in the compiled model (``Simulation.car_index``):
+    body ids (its subtree root and chassis), the free joint's qpos and dof addresses, its
+    wheels' slice of ``Simulation.wheels``, the suspension joints' qpos addresses and their
+    scale to wheel travel [m per joint unit], its mass [kg], parameters and tyre."""
+
     root: int
     chassis: int
     free_qpos: int
@@ -134,7 +139,7 @@ class Simulation:
         self.model: mujoco.MjModel = compile_scene(self.spec)
         self.data: mujoco.MjData = mujoco.MjData(self.model)
         self._physics = None
-        self._index: list[_CarIndex] = []
+        self.car_index: list[CarIndex] = []
         wheels, car_rows, tyres = [], [], []
         m = self.model
 
@@ -179,7 +184,7 @@ class Simulation:
             prm = spec.params
             car_rows.append(CarConstants.of(prm, d))
             jt = find(O.mjOBJ_JOINT, names.full(p, names.TWIST_JOINT), required=False)
-            self._index.append(_CarIndex(
+            self.car_index.append(CarIndex(
                 root=root, chassis=chassis, free_qpos=int(m.jnt_qposadr[free]),
                 free_dof=int(m.jnt_dofadr[free]), wheel_slice=slice(first, len(wheels)),
                 susp_qpos=np.array(susp), susp_scale=np.array(susp_scale),
@@ -215,7 +220,7 @@ class Simulation:
         its own ``pipeline.cmd`` rows (``data.userdata``). It has the kernel's tables as they
         are now, travel limits included."""
         if not getattr(self, "_limits_set", False):
-            self._install_travel_limits()
+            self.install_travel_limits()
         return self.pipeline.for_data(data)
 
     # -------------------------------------------------------------------------------------
@@ -235,7 +240,7 @@ class Simulation:
         speeds = np.broadcast_to(np.asarray(speeds, dtype=float), (self.n_cars,))
         x0 = np.broadcast_to(np.asarray(x0, dtype=float), (self.n_cars,))
         theta = math.atan(self.road.grade)
-        for k, ci in enumerate(self._index):
+        for k, ci in enumerate(self.car_index):
             h = ci.params.cg_height
             q = ci.free_qpos
             d.qpos[q] = x0[k] - h * math.sin(theta)
@@ -252,10 +257,10 @@ class Simulation:
                 d.qvel[wb.spin_dof] = speeds[k] / r_e
         self.pipeline.set_command(0.0, 0.0, 0, 0, 0, 0, 0, 0)
         self.pipeline.out[:] = 0.0
-        self._forward()
+        self.forward()
         self._fresh = True
 
-    def _settle_slips(self, cmd: np.ndarray) -> None:
+    def settle_slips(self, cmd: np.ndarray) -> None:
         """After :meth:`reset`: every wheel's longitudinal slip at its steady value for the
         first command, so that a car driven at its start speed starts in equilibrium (a
         rolling wheel's torques balance, T + My = Fx r with r the loaded radius, in the
@@ -265,9 +270,9 @@ class Simulation:
         m, d = self.model, self.data
         out = self.pipeline.out
         self.pipeline.set_command(d.time, d.time, *np.repeat(cmd.T, 2, axis=0))
-        self._forward()
+        self.forward()
         for w, wb in enumerate(self.wheels):
-            ci = self._index[wb.car]
+            ci = self.car_index[wb.car]
             vx = out[w, O_VX]
             if cmd[wb.car, 2] > 0.0 or abs(vx) < ci.params["tyre.low_speed"] \
                     or out[w, O_FZ] <= 0.0:
@@ -283,9 +288,9 @@ class Simulation:
             omega_body = out[w, O_OMEGA] - d.qvel[wb.spin_dof]
             d.qvel[wb.spin_dof] = (abs(vx) * kappa + vx) / effective_rolling_radius(r0, out[w, O_DEFL]) \
                 - omega_body
-        self._forward()
+        self.forward()
 
-    def _forward(self) -> None:
+    def forward(self) -> None:
         """Everything derived from the state, as the run's first sample and the drivers'
         first observation read it: mj_forward with the tyre kernel (positions, velocities,
         tyre forces, accelerations) and the subtree velocities (``subtree_linvel``, the CG
@@ -331,17 +336,14 @@ class Simulation:
         return self._diverged(reason, t_bad, rec, g, quantity=QUANTITIES[q], where=where,
                               value=value, limit=limit)
 
-    def _observe(self, k: int) -> dict:
-        return self._observations()[k]
-
-    def _observations(self) -> list[dict]:
+    def observations(self) -> list[dict]:
         """Every car's observation (drivers: vehicle.drivers); ``road_load_torque`` is the
         wheel torque that holds the present speed: the tyres' rolling-resistance moments and
         the weight's component along the body's x axis at the loaded radius."""
         d = self.data
         car_out = self.pipeline.car_out.tolist()
         obs = []
-        for k, ci in enumerate(self._index):
+        for k, ci in enumerate(self.car_index):
             q = d.xquat[ci.chassis]
             yaw = math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
             v = d.subtree_linvel[ci.root]
@@ -391,13 +393,13 @@ class Simulation:
                 f"{limit * 1000:.4g} ms (vehicle.stability)")
         return info
 
-    def _install_travel_limits(self) -> None:
+    def install_travel_limits(self) -> None:
         """The kernel's plausible travel of each wheel: its stops (the suspension joint's
         range) widened by what a stop yields under the largest load a tyre can carry, its
         stiffness times its radius (the tyre's own deflection limit)."""
         m = self.model
         qadr, scale, lo, hi = [], [], [], []
-        for ci in self._index:
+        for ci in self.car_index:
             for i, w in enumerate(range(ci.wheel_slice.start, ci.wheel_slice.stop)):
                 q = int(ci.susp_qpos[i])
                 j = int(np.flatnonzero(m.jnt_qposadr == q)[0])
@@ -441,7 +443,7 @@ class Simulation:
                              "controller state (integrators, rate limits); pass one per car")
         stability_info = {} if allow_unstable_timestep else self._check_timestep()
         if not getattr(self, "_limits_set", False):
-            self._install_travel_limits()
+            self.install_travel_limits()
         validity = self.contact_validity()
         dt = m.opt.timestep
         k_steps = max(1, int(round(output_dt / dt)))
@@ -449,13 +451,13 @@ class Simulation:
         n = int(round(duration / out_dt)) + 1
         nw = len(self.wheels)
         for k, drv in enumerate(drivers):
-            drv.reset(self._index[k].mass, self._index[k].tyre.unloaded_radius)
+            drv.reset(self.car_index[k].mass, self.car_index[k].tyre.unloaded_radius)
         encoded = self._encoded(drivers) if compiled_drivers else None
         pipe = self.pipeline
         t_start = d.time
         # the state may have been set by hand since reset (a pose on a slope, say)
-        self._forward()
-        obs = self._observations()
+        self.forward()
+        obs = self.observations()
         if encoded is None:
             cmd_prev = np.array([drv.command(t_start, o) for drv, o in zip(drivers, obs)],
                                 float)
@@ -463,7 +465,7 @@ class Simulation:
             cmd_prev = np.array([driver_command(tab, st, t_start, *(o[f] for f in _OBS))
                                  for (tab, st), o in zip(encoded, obs)], float)
         if getattr(self, "_fresh", False):
-            self._settle_slips(cmd_prev)
+            self.settle_slips(cmd_prev)
         self._fresh = False
         pipe.set_command(t_start, t_start + out_dt, *np.repeat(cmd_prev.T, 2, axis=0))
         pipe.diag[:] = 0.0
@@ -495,7 +497,7 @@ class Simulation:
         if self.model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
             return None
         encoded = [driver_kernel.encode(drv, ci.mass, ci.tyre.unloaded_radius)
-                   for drv, ci in zip(drivers, self._index)]
+                   for drv, ci in zip(drivers, self.car_index)]
         return None if any(e is None for e in encoded) else encoded
 
     def _check_clock(self, expected: float, tol: float) -> bool:
@@ -515,7 +517,7 @@ class Simulation:
         dt = m.opt.timestep
         tol = 0.25 * dt
         cars = [{"chassis": ci.chassis, "root": ci.root, "mass": ci.mass,
-                 "radius": ci.tyre.unloaded_radius} for ci in self._index]
+                 "radius": ci.tyre.unloaded_radius} for ci in self.car_index]
         nw = len(self.wheels)
         pipe._mbuf = run.run_buffer(cars, encoded, n, t_start, out_dt, tol, nw, m.nq, m.nv,
                                     m.na)
@@ -559,7 +561,7 @@ class Simulation:
                "cmd": np.empty((n, self.n_cars, 3)), **meta}
         rec_t, rec_out, rec_qpos, rec_qvel = rec["t"], rec["out"], rec["qpos"], rec["qvel"]
         rec_act, rec_cg, rec_cgvel, rec_cmd = rec["act"], rec["cg"], rec["cgvel"], rec["cmd"]
-        roots = np.array([ci.root for ci in self._index])
+        roots = np.array([ci.root for ci in self.car_index])
         cmd_tab = pipe.cmd
         diag = pipe.diag
         # MuJoCo resets the data (time back to 0) when the state goes bad, so a sample whose
@@ -587,7 +589,7 @@ class Simulation:
                 if s == n - 1:
                     break
                 t_next = d.time + out_dt
-                obs = self._observations()
+                obs = self.observations()
                 cmd_next = np.array([drv.command(t_next, o) for drv, o in zip(drivers, obs)],
                                     float)
                 cmd_tab[:, 0] = d.time
@@ -618,7 +620,7 @@ class Simulation:
         states = {"time": t, "qpos": qpos, "qvel": qvel, "act": rec["act"][:n]} \
             if rec["record_states"] else {}
         results = []
-        for k, ci in enumerate(self._index):
+        for k, ci in enumerate(self.car_index):
             q0, v0 = ci.free_qpos, ci.free_dof
             joints = [int(np.flatnonzero(self.model.jnt_qposadr == q)[0]) for q in ci.susp_qpos]
             susp_dof = self.model.jnt_dofadr[joints]   # the travel rates (post_channels)
@@ -631,7 +633,7 @@ class Simulation:
             if ci.twist_qpos >= 0:
                 ch["body_twist"] = qpos[:, ci.twist_qpos].copy()
             meta = {"vehicle": ci.params.raw, "car_name": self.cars[k].name, "car_index": k,
-                    "tyre": ci.tyre.describe(), "road": _road_meta(self.road),
+                    "tyre": ci.tyre.describe(), "road": road_meta(self.road),
                     "timestep": self.model.opt.timestep, "output_dt": out_dt,
                     "duration": float(t[-1] - t_start), "wall_time_s": wall,
                     "realtime_factor": (t[-1] - t_start) / wall if wall > 0 else math.inf,
@@ -666,7 +668,7 @@ def _steer_binding(m, spec: CarSpec, prefix: str, corner: str, side: int) -> dic
     return {"steer": act, "steer_map": setup.steer_map[0 if side > 0 else 1]}
 
 
-def _road_meta(road: Road) -> dict:
+def road_meta(road: Road) -> dict:
     from vehicle.roughness import to_dict
 
     meta = {"grade": road.grade, "friction": road.friction, "width": road.width,

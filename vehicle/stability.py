@@ -181,7 +181,7 @@ def _dense_rows(m, d, rows) -> np.ndarray:
 
 def _car_blocks(sim) -> list[tuple[int, int]]:
     """The dof range of each car (a car's bodies, hence its dofs, are contiguous)."""
-    starts = [ci.free_dof for ci in sim._index]
+    starts = [ci.free_dof for ci in sim.car_index]
     ends = starts[1:] + [sim.model.nv]
     return list(zip(starts, ends))
 
@@ -195,7 +195,7 @@ def _generalised(sim) -> list[tuple]:
     width = max(b - a for a, b in blocks)
 
     def forces():
-        sim._forward()
+        sim.forward()
         return d.qfrc_smooth.copy(), d.qfrc_passive + d.qfrc_actuator
 
     q0, v0 = d.qpos.copy(), d.qvel.copy()
@@ -221,7 +221,7 @@ def _generalised(sim) -> list[tuple]:
         cols["D"][:, j] = -(fs[0][0] - fs[1][0]) / (2 * _EPS_V)
         cols["Di"][:, j] = -(fs[0][1] - fs[1][1]) / (2 * _EPS_V)
         d.qvel[:] = v0
-    sim._forward()
+    sim.forward()
     M = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, d, M)
     rows = [i for i in range(d.nefc) if d.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_EQUALITY]
@@ -335,11 +335,11 @@ def tyre_state_modes(sim) -> list[Mode]:
     m = sim.model
     M = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, sim.data, M)
-    derived = [derive(ci.params, ci.tyre) for ci in sim._index]
+    derived = [derive(ci.params, ci.tyre) for ci in sim.car_index]
     out = []
     for w, wb in enumerate(sim.wheels):
         row = pipe.fw[pipe.iw[H_WP] + w * NWP:]
-        ci = sim._index[wb.car]
+        ci = sim.car_index[wb.car]
         ad = (derived[wb.car].front, derived[wb.car].rear)[wb.axle]
         numbers = (float(row[WP_R0]), float(effective_rolling_radius(row[WP_R0], ad.static_tyre_deflection)),
                    float(M[wb.spin_dof, wb.spin_dof]), ad.static_corner_load / GRAVITY,

@@ -83,7 +83,7 @@ Plausibility
 Every step the kernel checks the state against bounds no car reaches (``_check_wheel``,
 ``_check_joints``): a tyre deflection beyond the unloaded radius (the wheel centre at the
 road), a suspension travel beyond its stops by more than a stop yields under the largest load
-a tyre can carry (kz R0, ``Simulation._install_travel_limits``), a body speed above
+a tyre can carry (kz R0, ``Simulation.install_travel_limits``), a body speed above
 ``SPEED_LIMIT`` (540 km/h), a body rotation above ``BODY_RATE_LIMIT``, a wheel spinning
 faster than energy allows (1/2 I Omega^2 at most what the car's motion at SPEED_LIMIT and the
 drive's max_power since t = 0 can have given it: a lifted driven wheel may spin up, a

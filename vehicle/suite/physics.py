@@ -82,8 +82,8 @@ class VehiclePhysics(engine.Physics):
         """The physics of ``vehicle`` (a preset name, VehicleParams or CarSpec, with
         ``overrides``) on ``road`` at ``timestep`` [s]; ``cones`` [(x, y)] are drawn."""
         sim = Simulation(make_car(vehicle, overrides), road, timestep)
-        # the kernel's plausible-travel bounds (a run installs them; pipeline_for does too)
-        sim.pipeline_for(sim.data)
+        # the kernel's plausible-travel bounds (a run installs them)
+        sim.install_travel_limits()
         obj = cls.__new__(cls)
         obj._attach(sim, tuple(tuple(map(float, c)) for c in cones))
         engine.Physics.__init__(obj, wrapper.MjData(sim.data))
@@ -94,7 +94,7 @@ class VehiclePhysics(engine.Physics):
         self._raw = sim.data
         self._pipe = sim.pipeline
         self._cones = cones
-        ci = sim._index[0]
+        ci = sim.car_index[0]
         self._ci = ci
         self.car = sim.cars[0]
         self.params = ci.params
@@ -203,12 +203,12 @@ class VehiclePhysics(engine.Physics):
             d.qpos[q + 3:q + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
             vx = d.qvel[v]
             d.qvel[v:v + 2] = (vx * math.cos(yaw), vx * math.sin(yaw))
-            sim._forward()
+            sim.forward()
         steer, drive, brake = command
         if drive is None:
-            drive = sim._observations()[0]["road_load_torque"]
+            drive = sim.observations()[0]["road_load_torque"]
         # the slips at their steady values for the first command (Simulation's own rule)
-        sim._settle_slips(np.array([[steer, drive, brake]], dtype=float))
+        sim.settle_slips(np.array([[steer, drive, brake]], dtype=float))
         self._pipe.diag[:] = 0.0
         self.set_command(steer, drive, brake, 0.0)
 
@@ -329,7 +329,7 @@ class VehiclePhysics(engine.Physics):
 
     def driver_observation(self) -> dict:
         """What a vehicle.drivers.Driver observes (Simulation's observation of the car)."""
-        return self.simulation._observations()[0]
+        return self.simulation.observations()[0]
 
     # -------------------------------------------------------------------------- copies --
     def copy(self, share_model: bool = False) -> "VehiclePhysics":
@@ -356,20 +356,22 @@ class VehiclePhysics(engine.Physics):
             self._render = None
         if self._render is None:
             from vehicle.render.scene import build_render_model
-            from vehicle.simulate import _road_meta
+            from vehicle.simulate import road_meta
 
             sim = self.simulation
             shim = types.SimpleNamespace(meta={
-                "vehicle": self.params.raw, "road": _road_meta(sim.road),
+                "vehicle": self.params.raw, "road": road_meta(sim.road),
                 "car_name": self.car.name, "timestep": sim.model.opt.timestep})
             size = (max(width, 320), max(height, 240))
+            def add_chase_camera(spec):
+                spec.body(f"{self.car.name}/chassis").add_camera(
+                    name=CHASE_CAMERA, pos=list(CHASE_OFFSET),
+                    mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+                    xyaxes=_look_axes(CHASE_OFFSET))
+
             rm = build_render_model(shim, cones=list(self._cones), max_width=size[0],
-                                    max_height=size[1])
-            chassis = rm.spec.body(f"{self.car.name}/chassis")
-            chassis.add_camera(name=CHASE_CAMERA, pos=list(CHASE_OFFSET),
-                               mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
-                               xyaxes=_look_axes(CHASE_OFFSET))
-            model = rm.spec.compile()
+                                    max_height=size[1], edit=add_chase_camera)
+            model = rm.model
             if model.nq != self._raw.model.nq or model.na != self._raw.model.na:
                 raise RuntimeError("the drawn model's state layout differs from the physics "
                                    "model's (vehicle.build variants out of step)")

@@ -22,7 +22,7 @@ class DriverPolicy:
     def __call__(self, time_step) -> np.ndarray:
         physics, task = self.env.physics, self.env.task
         if time_step.first():
-            ci = physics.simulation._index[0]
+            ci = physics.simulation.car_index[0]
             self.driver.reset(ci.mass, ci.tyre.unloaded_radius)
         t_next = physics.time() + self.env.control_timestep()
         steer, drive, brake = self.driver.command(t_next, physics.driver_observation())
