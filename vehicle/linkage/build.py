@@ -330,12 +330,25 @@ def _equality_rows(model, data):
     return data.efc_pos[rows].copy(), jac[rows].copy(), data.efc_id[rows].copy()
 
 
-def close_loops(model, data, tol: float = 1e-11, max_iter: int = 60) -> int:
-    """Move ``data.qpos`` onto the manifold where every active equality holds (Gauss-Newton,
-    minimum-norm steps, so unconstrained coordinates such as the wheel spin stay put).
+def _constraint_rows(model, data, extra=None):
+    """The equality rows (:func:`_equality_rows`) and, below them, the rows ``extra(model,
+    data) -> (residuals, Jacobian)`` adds (a constraint of the caller's that is no MuJoCo
+    equality, e.g. an imposed wheel-centre height; equality id -1)."""
+    r, jac, ids = _equality_rows(model, data)
+    if extra is None:
+        return r, jac, ids
+    r_x, jac_x = extra(model, data)
+    return (np.concatenate([r, r_x]), np.vstack([jac, jac_x]),
+            np.concatenate([ids, np.full(len(r_x), -1)]))
+
+
+def close_loops(model, data, tol: float = 1e-11, max_iter: int = 60, extra=None) -> int:
+    """Move ``data.qpos`` onto the manifold where every active equality (and every row of
+    ``extra``, see :func:`_constraint_rows`) holds (Gauss-Newton, minimum-norm steps, so
+    unconstrained coordinates such as the wheel spin stay put).
     Returns the number of iterations; raises RuntimeError if it does not converge."""
     for it in range(max_iter):
-        r, jac, _ = _equality_rows(model, data)
+        r, jac, _ = _constraint_rows(model, data, extra)
         if r.size == 0 or np.max(np.abs(r)) < tol:
             return it
         dq = -np.linalg.lstsq(jac, r, rcond=None)[0]
@@ -346,15 +359,16 @@ def close_loops(model, data, tol: float = 1e-11, max_iter: int = 60) -> int:
     raise RuntimeError(f"linkage loops did not close: residual {np.max(np.abs(r)):.3g}")
 
 
-def equilibrium(model, data, qfrc_applied: np.ndarray | None = None):
+def equilibrium(model, data, qfrc_applied: np.ndarray | None = None, extra=None):
     """Quasi-static equality forces at the current (closed) position, zero velocity.
 
     Solves J^T f + qfrc_passive - qfrc_bias + qfrc_applied = 0 for the equality forces f
-    (least squares). Returns (f, equality id of each row, residual generalized force); the
-    residual is zero when the constraints carry every load (no free coordinate is loaded).
+    (least squares), with the rows of ``extra`` as well (:func:`_constraint_rows`; id -1).
+    Returns (f, equality id of each row, residual generalized force); the residual is zero
+    when the constraints carry every load (no free coordinate is loaded).
     """
     data.qvel[:] = 0.0
-    r, jac, ids = _equality_rows(model, data)
+    r, jac, ids = _constraint_rows(model, data, extra)
     mujoco.mj_fwdVelocity(model, data)
     q = data.qfrc_passive - data.qfrc_bias
     if qfrc_applied is not None:

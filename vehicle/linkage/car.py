@@ -6,8 +6,9 @@
     [suspension.rear]
     type = "double_wishbone"        # a rear linkage: the tie rod is a fixed toe link
 
-What :func:`axle_setup` derives from the hardpoints and the vehicle file (K&C rig,
-vehicle.linkage.kc), and :func:`add_car_corner` puts on the chassis:
+What :func:`axle_setup` derives from the hardpoints and the vehicle file (from the
+linkage's own closures, vehicle.linkage.setup: no K&C rig is built), and
+:func:`add_car_corner` puts on the chassis:
 
 * masses: the wheel is the equivalent car's (60 % of ``unsprung_mass``, same spin
   inertia); the arms and strut keep the hardpoint file's masses (an arm made of two links
@@ -15,14 +16,14 @@ vehicle.linkage.kc), and :func:`add_car_corner` puts on the chassis:
   that the moving corner weighs ``unsprung_mass`` and the linkage car has the equivalent
   car's total mass (the comparison isolates kinematics, not mass);
 * spring: coil rate, free length and damper from the wheel rate ``spring_rate`` and wheel
-  damping ``damping`` through the motion ratio (kc.spring_setup's formulas), with a preload
-  that makes the pad load at design position equal to the equivalent car's *static corner
-  load* once the linkage's own weight (measured on the rig with gravity on) is counted: the
-  car settles at its design ride height;
+  damping ``damping`` through the motion ratio (vehicle.linkage.setup.spring_setup), with a
+  preload that makes the pad load at design position equal to the equivalent car's *static
+  corner load* once the linkage's own weight (vehicle.linkage.corner.Corner.pad_load) is
+  counted: the car settles at its design ride height;
 * travel: the corner's travel joint (the lower-arm hinge of a double wishbone, the strut
   slide of a MacPherson; vehicle.linkage.build.TRAVEL_JOINT) is named ``suspension``
-  (vehicle.names); travel [m] = joint position / ``travel_rate`` (the rig's d(joint)/ds at
-  design; linear, ~1 % off at full bump). The anti-roll bar is a fixed tendon over the two
+  (vehicle.names); travel [m] = joint position / ``travel_rate`` (d(joint)/ds at design,
+  vehicle.linkage.setup; linear, ~1 % off at full bump). The anti-roll bar is a fixed tendon over the two
   travel joints with coefficients +-1/travel_rate (its length is then the travel
   difference in metres, the equivalent bar's variable) and the bump/rebound stops are the
   joint's range, ``[-rebound, bump] * travel_rate``;
@@ -37,9 +38,9 @@ vehicle.linkage.kc), and :func:`add_car_corner` puts on the chassis:
   k dl, as if its spring length were design + dl; a rigid tie rod (no ``[compliance]``
   entry) is held by the steering servo of ``steering.stiffness`` / ``steering.damping``
   referred to the rod (times the squared steer ratio d(delta)/d(length) at design), about
-  design length + dl. The coefficients are the least-squares quintic through the rig's
+  design length + dl. The coefficients are the least-squares quintic through the corner's
   exact closure of road-wheel angle against tie-rod length, sampled over
-  +-``steering.max_road_wheel_angle`` (:data:`STEER_FIT_POINTS` points); the residual is
+  +-``steering.max_road_wheel_angle`` (vehicle.linkage.setup.steer_map); the residual is
   reported as ``steer_map_error`` (< 1e-4 rad on the shipped files). A rear linkage has no
   steer actuator: design toe.
 """
@@ -49,15 +50,15 @@ import dataclasses
 import json
 from dataclasses import dataclass
 
-import numpy as np
-
 from vehicle import names
 from vehicle.linkage.build import LINKAGE_SOLIMP, TRAVEL_JOINT, SpringSetup, WheelSetup, \
     add_corner, corner_site_position
+from vehicle.linkage.corner import Corner
 from vehicle.linkage.hardpoints import Hardpoints, load_hardpoints
+from vehicle.linkage.setup import (STEER_MAP_ORDER, axle_index, check_match, spring_setup,
+                                   steer_map, steer_per_tie_rod, travel_joint_rate,
+                                   wheel_setup)
 
-STEER_FIT_POINTS = 41
-STEER_MAP_ORDER = 5        # the kernel's polynomial (vehicle.contact, WP_STEER_C1..C5)
 MASS_KEYS = ("lower_arm", "upper_arm", "strut")
 
 
@@ -74,9 +75,8 @@ class LinkageAxle:
     steer_table: tuple              # (tie-rod dl [m], steer left [rad], steer right [rad])
     steer_map_error: float          # rad, max |delta - map^-1| over the fitted range
     steer_per_tie_rod: float        # rad/m at design (left wheel)
-    linkage_weight_at_pad: float    # N, the linkage's own weight seen at the tyre (rig)
+    linkage_weight_at_pad: float    # N, the linkage's own weight seen at the tyre
     spring_pad_load: float          # N, the spring's share at the tyre at design
-    design: dict                    # kc.design_point of the installed rig
 
 
 def _key(params, tyre, axle: int) -> str:
@@ -99,79 +99,36 @@ _CACHE: dict[str, LinkageAxle] = {}
 
 
 def _axle_setup(params, tyre, axle: int) -> LinkageAxle:
-    from vehicle.conventions import GRAVITY
     from vehicle.derived import derive
-    from vehicle.linkage import kc
 
     ax = params.axles[axle]
     hp0 = load_hardpoints(ax.hardpoints)
     where = f"suspension.{('front', 'rear')[axle]}.hardpoints = {hp0.path}"
-    if kc.axle_index(hp0) != axle:
+    if axle_index(hp0) != axle:
         raise ValueError(f"{where}: the file is laid out for the {hp0.axle} axle")
-    wheel = kc.wheel_setup(params, tyre, axle)
+    wheel = wheel_setup(params, tyre, axle)
     arms = sum(v for k, v in hp0.masses.items() if k in MASS_KEYS)
     upright = ax.unsprung_mass - wheel.mass - arms
     if upright <= 0.5:
         raise ValueError(f"{where}: arms ({arms:.1f} kg) leave {upright:.2f} kg of the "
                          f"{ax.unsprung_mass:.1f} kg unsprung corner for the upright")
     hp = dataclasses.replace(hp0, masses={**hp0.masses, "upright": upright})
-    kc.check_match(hp, params, tyre)
-    # the linkage's own weight at the pad: rig with gravity, no spring
-    rig = kc.KCRig(hp, params, tyre, SpringSetup())
-    rig.m.opt.gravity[2] = -GRAVITY
-    rig.reset()
-    w_pad = rig.loads()["wheel_load"][0] - (kc.PAD_MASS + kc.CARRIER_MASS) * GRAVITY
-    rig.m.opt.gravity[:] = 0.0
+    check_match(hp, params, tyre)
+    left = Corner(hp, 1, wheel)
+    w_pad = left.pad_load()               # the linkage's own weight at the tyre, no spring
     d = derive(params, tyre)
     load = (d.front, d.rear)[axle].static_corner_load - w_pad
-    spring = kc.spring_setup(hp, params, tyre, load=load)
-    installed = kc.KCRig(hp, params, tyre, spring)
-    dp = kc.design_point(installed)
-    coefs, table, err = steer_map(installed, params["steering.max_road_wheel_angle"]) \
-        if axle == 0 else (((0.0,) * STEER_MAP_ORDER,) * 2, (), 0.0)
+    spring = spring_setup(hp, params, load=load, corner=left)
+    if axle == 0:
+        coefs, table, err = steer_map((left, Corner(hp, -1, wheel)),
+                                            params["steering.max_road_wheel_angle"])
+    else:
+        coefs, table, err = ((0.0,) * STEER_MAP_ORDER,) * 2, (), 0.0
     return LinkageAxle(axle=axle, hp=hp, spring=spring, wheel=wheel,
-                       travel_rate=float(dp["travel_joint_rate"]), steer_map=coefs,
-                       steer_table=table,
-                       steer_map_error=err, steer_per_tie_rod=float(dp["steer_per_tie_rod"]),
-                       linkage_weight_at_pad=float(w_pad), spring_pad_load=float(load),
-                       design=dp)
-
-
-def steer_map(rig, max_angle: float, points: int = STEER_FIT_POINTS):
-    """Per side, the quintic tie-rod length change [m] against road-wheel angle [rad] over
-    +-``max_angle``, fitted to the rig's exact closures; returns (coefficients per side,
-    (dl, steer left, steer right) samples, max angle error of the fit [rad]).
-
-    The samples walk out from design in small steps of tie-rod length (each closure starts
-    from the last one), on each side separately, until the wheel reaches ``max_angle``."""
-    out, table, err = [], [], 0.0
-    rig.set_travel(0.0, 0.0, tie_rod=1e-4)
-    g0 = abs(rig.measure()[0]["steer"]) / 1e-4          # rad/m near design
-    for k in range(2):
-        rows = {0.0: 0.0}
-        for direction in (1.0, -1.0):
-            rig.reset()
-            dl, step = 0.0, abs(max_angle / g0) / (points // 2)
-            while True:
-                dl += direction * step
-                pair = [0.0, 0.0]
-                pair[k] = dl
-                rig.set_travel(0.0, 0.0, tie_rod=pair)
-                delta = rig.measure()[k]["steer"]
-                rows[dl] = delta
-                if abs(delta) >= max_angle * 1.02 or len(rows) > 4 * points:
-                    break
-        rig.reset()
-        dls = np.array(sorted(rows))
-        deltas = np.array([rows[v] for v in dls])
-        basis = np.column_stack([deltas ** (j + 1) for j in range(STEER_MAP_ORDER)])
-        c = np.linalg.lstsq(basis, dls, rcond=None)[0]
-        # angle error: residual length over the local slope d(dl)/d(delta)
-        slope = np.gradient(dls, deltas)
-        err = max(err, float(np.max(np.abs((basis @ c - dls) / slope))))
-        out.append(tuple(float(v) for v in c))
-        table.append((dls, deltas))
-    return tuple(out), tuple(table), err
+                       travel_rate=float(travel_joint_rate(left)), steer_map=coefs,
+                       steer_table=table, steer_map_error=err,
+                       steer_per_tie_rod=float(steer_per_tie_rod(left)),
+                       linkage_weight_at_pad=float(w_pad), spring_pad_load=float(load))
 
 
 def corner_site(params, axle: int = 0) -> list[float]:
@@ -208,7 +165,7 @@ def add_car_corner(spec, parent, prefix: str, setup: LinkageAxle, side: int, axl
         return None
     if tie["stiffness"] is not None:
         return (tie["tendon"], "tie_rod_drive", tie["stiffness"], (0.0, 0.0, 0.0))
-    return (tie["tendon"],) + steer_servo(*steering, scale=setup.steer_per_tie_rod,
+    return (tie["tendon"],) + steer_servo(*steering, scale=steer_per_tie_rod,
                                           offset=tie["length"])
 
 
@@ -222,4 +179,4 @@ def is_linkage(axle) -> bool:
 
 
 __all__ = ["LinkageAxle", "axle_setup", "add_car_corner", "corner_site", "travel_scale",
-           "is_linkage", "steer_map", "LINKAGE_SOLIMP"]
+           "is_linkage", "LINKAGE_SOLIMP"]
