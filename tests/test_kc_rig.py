@@ -29,6 +29,7 @@ import numpy as np
 import pytest
 
 from vehicle.linkage import kc
+from vehicle.studies import kc_report
 
 from conftest import LINKAGE_FILES
 
@@ -140,9 +141,9 @@ def test_roll_curves_symmetric(kc_rigs):
 
 def test_cli_writes_csv_and_png(tmp_path):
     ap = argparse.ArgumentParser()
-    kc.add_arguments(ap)
+    kc_report.add_arguments(ap)
     args = ap.parse_args(["sedan", "--out", str(tmp_path), "--suspension", "sedan_dw_rear"])
-    assert kc.main(args) == 0
+    assert kc_report.main(args) == 0
     for name in ("sedan_dw_rear_bump.csv", "sedan_dw_rear_roll.csv",
                  "sedan_dw_rear_bump.png", "sedan_dw_rear_roll.png",
                  "sedan_dw_rear_design.json"):
@@ -211,7 +212,7 @@ def test_impossible_geometry_is_a_clear_error(tmp_path):
                                 "lower_ball = [0.005, 0.9530, 0.125]"))
     with pytest.raises(kc.HardpointError, match=r"bad.toml: the linkage cannot reach wheel "
                                                 r"travel -90.0"):
-        kc.write_report(kc.make_rig(str(bad)), tmp_path / "out")
+        kc_report.write_report(kc.make_rig(str(bad)), tmp_path / "out")
     assert not (tmp_path / "out").exists()
     assert cli.main(["kc", "sedan", "--hardpoints", str(bad), "--out",
                      str(tmp_path / "cli")]) == 2

@@ -208,7 +208,7 @@ def test_params_validation(tmp_path):
 
 
 def test_compare_report(tmp_path):
-    from vehicle.linkage import compare
+    from vehicle.studies import linkage_compare as compare
 
     path = compare.write_report(tmp_path, amplitudes=(0.02, 0.06), steady_turn=False)
     text = path.read_text()
@@ -230,7 +230,7 @@ def test_equivalent_model_fitted_from_the_rig_tracks_the_linkage_car_better(tmp_
     compliance steer as well (4 % against 7 % NRMSE here)."""
     import json
 
-    from vehicle.linkage.compare import write_report
+    from vehicle.studies.linkage_compare import write_report
 
     md = write_report(tmp_path, amplitudes=(0.06,), steady_turn=False)
     res = json.loads((tmp_path / "linkage_compare.json").read_text())["dw_front_eq_rear"]
@@ -267,7 +267,7 @@ def test_steady_turn_towards_the_limit_both_axles(tmp_path):
       (where the equivalent model holds);
     * the report names where they part."""
     from vehicle.derived import derive
-    from vehicle.linkage import compare
+    from vehicle.studies import linkage_compare as compare
 
     res = compare.run_pair("sedan", "double_wishbone", "double_wishbone", amplitudes=(0.04,))
     st = res["steady_turn"]

@@ -221,10 +221,10 @@ def _linkage_info(p) -> dict:
     out = {}
     for i, axle in enumerate(("front", "rear")):
         if p.axles[i].type in names.LINKAGE_TYPES:
-            from vehicle.linkage.car import axle_setup
+            from vehicle.linkage.kc import installed_design
             from vehicle.tyres import make_tyre
 
-            out[axle] = axle_setup(p, make_tyre(p), i).design
+            out[axle] = installed_design(p, make_tyre(p), i)
     return out
 
 
@@ -467,25 +467,25 @@ def _ride_study_arguments(p) -> None:
 
 
 def _kc(args) -> int:
-    from vehicle.linkage import kc
+    from vehicle.studies import kc_report
 
-    return kc.main(args)
+    return kc_report.main(args)
 
 
 def _kc_arguments(p) -> None:
-    from vehicle.linkage import kc
+    from vehicle.studies import kc_report
 
-    kc.add_arguments(p)
+    kc_report.add_arguments(p)
 
 
 def _linkage_compare(args) -> int:
-    from vehicle.linkage import compare
+    from vehicle.studies import linkage_compare as compare
 
     return compare.main(args)
 
 
 def _linkage_compare_arguments(p) -> None:
-    from vehicle.linkage import compare
+    from vehicle.studies import linkage_compare as compare
 
     compare.add_arguments(p)
 

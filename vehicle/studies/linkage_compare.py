@@ -225,22 +225,23 @@ def roll_centre_migration(params, tyre, axle: int = 0, max_deg: float = 4.0,
 
     s = axle_setup(params, tyre, axle)
     rig = kc.KCRig(s.hp, params, tyre, s.spring)
+    design = kc.design_point(rig)
     c = kc.roll_curves(rig, math.radians(max_deg), points)
     return {"roll": c["roll"].tolist(), "height": c["roll_centre_height"].tolist(),
             "lateral": c["roll_centre_lateral"].tolist(),
             "camber_left": c["camber_left"].tolist(), "camber_right": c["camber_right"].tolist(),
-            "design_height": float(s.design["roll_centre_height"]), "hardpoints": s.hp.name,
+            "design_height": float(design["roll_centre_height"]), "hardpoints": s.hp.name,
             "travel_rate": s.travel_rate,
             "travel_unit": "rad/m" if s.hp.type == "double_wishbone" else "m/m",
             "steer_per_tie_rod": s.steer_per_tie_rod,
             "steer_map_error": s.steer_map_error,
             "coil_rate": s.spring.coil_rate, "upright_mass": s.hp.masses["upright"],
             "compliance": s.hp.compliance,
-            "compliance_toe_per_fy_tyre": float(s.design["compliance_toe_per_fy_tyre"]),
-            "compliance_understeer": float(s.design["compliance_understeer"]),
-            "compliance_steer_per_fy": float(s.design["compliance_steer_per_fy"]),
-            "compliance_steer_per_mz": float(s.design["compliance_steer_per_mz"]),
-            "pneumatic_trail": float(s.design["pneumatic_trail"])}
+            "compliance_toe_per_fy_tyre": float(design["compliance_toe_per_fy_tyre"]),
+            "compliance_understeer": float(design["compliance_understeer"]),
+            "compliance_steer_per_fy": float(design["compliance_steer_per_fy"]),
+            "compliance_steer_per_mz": float(design["compliance_steer_per_mz"]),
+            "pneumatic_trail": float(design["pneumatic_trail"])}
 
 
 def _rc_at(rc: dict, roll: float) -> tuple[float, float]:
@@ -535,5 +536,5 @@ def main(args=None) -> int:
 __all__ = ["run_pair", "roll_centre_migration", "report_markdown", "write_report", "main",
            "add_arguments", "steady_turn_pair", "layout_overrides", "layout_tag"]
 
-if __name__ == "__main__":  # python -m vehicle.linkage.compare sedan --out DIR
+if __name__ == "__main__":  # python -m vehicle.studies.linkage_compare sedan --out DIR
     raise SystemExit(main())
