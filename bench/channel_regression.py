@@ -26,7 +26,7 @@ RANGE_FLOOR = {"rad": 1e-4, "rad/s": 1e-3, "m": 1e-4, "m/s": 1e-3, "m/s^2": 1e-2
 
 
 def run_all(out: Path, only: list[str] | None = None) -> None:
-    from vehicle.cli import run_scenario
+    from vehicle.scenario_run import run_scenario
     from vehicle.scenario import list_scenarios
 
     out.mkdir(parents=True, exist_ok=True)

@@ -75,7 +75,7 @@ def test_every_channel_starts_continuously(flat):
 
 
 def test_summary_peak_ax_of_the_straight_run(tmp_path):
-    from vehicle.cli import run_scenario
+    from vehicle.scenario_run import run_scenario
 
     _result, summ = run_scenario("straight_72kmh", tmp_path / "s", quiet=True)
     assert summ["peak_abs_ax_m_per_s2"] <= 0.05

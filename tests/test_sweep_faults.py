@@ -120,7 +120,7 @@ def test_atomic_writes_fsync_and_files_follow_the_umask(tmp_path, monkeypatch):
     old = os.umask(0o027)
     try:
         run_sweep(f, tmp_path / "o", mode="serial", quiet=True)
-        from vehicle.scenario import run_scenario
+        from vehicle.scenario_run import run_scenario
 
         run_scenario(tmp_path / "base.toml", tmp_path / "run", quiet=True)
     finally:

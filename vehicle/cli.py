@@ -238,16 +238,9 @@ def _cmd_scenarios(args) -> int:
     return 0
 
 
-def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=None) -> tuple:
-    """Run a scenario and write its folder; returns (result, summary). ``vehicle``: a preset
-    name or vehicle file that replaces the scenario's [vehicle] preset.
-    (vehicle.scenario.run_scenario, kept here for scripts.)"""
-    from vehicle.scenario import run_scenario as run
-
-    return run(scenario, out, overrides, quiet, vehicle=vehicle)
-
-
 def _cmd_run(args) -> int:
+    from vehicle.scenario_run import run_scenario
+
     run_scenario(args.scenario, args.out, args.set, vehicle=args.vehicle)
     return 0
 
@@ -395,6 +388,8 @@ def _tyre_arguments(p) -> None:
 
 
 def _cmd_demo(args) -> int:
+    from vehicle.scenario_run import run_scenario
+
     out = Path(args.out)
     t0 = time.perf_counter()
     result, summ = run_scenario("hump_round_top_20kmh", out / "hump_round_top_20kmh")

@@ -43,13 +43,14 @@ speed given in two units); each metric's needs (``hump`` needs a road feature an
 overrides make inapplicable is dropped and named under ``metrics_not_computed`` in
 summary.json). Errors name the file and
 the line (or the override that caused them), the key, the value and what would be valid.
+
+A run into its output folder (channels, result, summary.json): vehicle.scenario_run.
 """
 from __future__ import annotations
 
 import copy
 import difflib
 import math
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -61,8 +62,12 @@ from vehicle import road as road_mod
 from vehicle.drivers import (Circle, Constant, Driver, OpenLoopTorque, PathFollower, Polyline,
                              Profile, Ramp, Release, Scaled, Sine, SineWithDwell, SpeedPI,
                              Steering, Step, Table)
+from vehicle.manoeuvres import METRICS, OPTIONS
+from vehicle.manoeuvres.iso3888_track import track_for
 from vehicle.params import (SCHEMA, ParameterError, find_line, is_vehicle_path,
                             load_preset, vehicle_overrides)
+from vehicle.simulate import Simulation, make_car
+from vehicle.tyres import make_tyre
 from vehicle.userio import InputError, finite_number, read_toml, token
 
 
@@ -252,8 +257,6 @@ class Scenario:
     def simulation(self, overrides=None, tyre=None):
         """A Simulation of this scenario's car and road, to pass to :meth:`run` when
         several runs share them (a speed search, an amplitude series)."""
-        from vehicle.simulate import Simulation, make_car
-
         sc = self.with_overrides(overrides) if overrides else self
         return Simulation(make_car(sc.vehicle(), tyre=tyre), sc.road, sc.timestep)
 
@@ -263,8 +266,6 @@ class Scenario:
         instead of building a new model."""
         if overrides:
             return self.with_overrides(overrides).run(tyre=tyre, simulation=simulation)
-        from vehicle.simulate import Simulation, make_car
-
         params = self.vehicle()
         sim = simulation
         if sim is None:
@@ -279,52 +280,6 @@ class Scenario:
         if self.course is not None:
             result.meta["cones"] = [list(c) for c in self.cones()]
         return result
-
-
-def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=None) -> tuple:
-    """Run a scenario (a Scenario, a name or a file) with overrides and write its folder
-    ``out`` (channels.csv, result.npz, meta.json, summary.json) atomically: the folder
-    appears complete or not at all. A run that diverges leaves, as complete, the run up to
-    its last plausible sample and ``diverged.json`` (vehicle.simulate.SimulationDiverged). ``vehicle``: a preset name or vehicle file (relative to
-    the working directory) instead of the scenario's [vehicle] preset, the same as the
-    override ``vehicle.preset``. Returns (result, summary)."""
-    from vehicle import metrics
-    from vehicle.results import write_json
-    from vehicle.userio import check_output_dir, output_folder
-
-    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-    ovs = ovl.parse(overrides)
-    if vehicle:
-        path = Path(vehicle)
-        ovs = [ovl.Override("vehicle.preset", str(path.resolve()) if path.suffix == ".toml"
-                            else str(vehicle), f"--vehicle {token(str(vehicle))[1:-1]} "
-                            "(command line)")] + ovs
-    if ovs:
-        sc = sc.with_overrides(ovs)
-    out = check_output_dir(out)
-    from vehicle.simulate import SimulationDiverged
-
-    t0 = time.perf_counter()
-    try:
-        result = sc.run()
-    except SimulationDiverged as exc:  # the run up to its last plausible sample, complete
-        with output_folder(out, markers=("diverged.json",)) as tmp:
-            exc.save(tmp)
-        exc.args = (f"{exc}; that run and diverged.json are in {out}",)
-        raise
-    wall = time.perf_counter() - t0
-    summ = metrics.summary(result)
-    summ["scenario"] = sc.name
-    summ["wall_time_s"] = wall
-    if sc.metrics_not_computed:
-        summ["metrics_not_computed"] = dict(sc.metrics_not_computed)
-    with output_folder(out, markers=("summary.json",)) as tmp:
-        result.save(tmp)
-        write_json(tmp / "summary.json", summ)
-    if not quiet:
-        print(f"{sc.name}: {result.meta['duration']:.2f} s simulated in {wall:.2f} s "
-              f"(x{result.meta['realtime_factor']:.0f} real time in the loop) -> {out}")
-    return result, summ
 
 
 def _preset_path(preset: str, scenario_path: Path | None) -> str:
@@ -563,8 +518,6 @@ def _validate(raw: dict, path, where: _Where) -> Scenario:
         if msg.startswith("unknown vehicle preset"):
             msg = f"{where('vehicle', 'preset')}: {msg}"
         raise ScenarioError(msg) from None
-    from vehicle.tyres import make_tyre
-
     try:
         tyre = make_tyre(params)
     except InputError as exc:
@@ -623,8 +576,6 @@ def _number(val, name: str, loc: str, rule: str | None = None) -> float:
 
 # ------------------------------------------------------------------------------ metrics --
 def _check_metrics(spec: dict, where) -> dict:
-    from vehicle.manoeuvres import METRICS, OPTIONS
-
     out = {}
     for name, val in spec.items():
         if name not in METRICS:
@@ -729,15 +680,13 @@ def _make_course(spec: dict, params, x0: float, where) -> Course:
     if spec["type"] == "circle":
         d = 1 if spec.get("direction", "left") == "left" else -1
         return Course("circle", Circle.through(x0, 0.0, 0.0, float(spec["radius"]), d))
-    from vehicle.manoeuvres import iso3888
-
     if params is not None:
         g = params.raw["geometry"]
         dims = (g["body_width"], g["body_length"], 0.5 * (params.a - params.b))
     else:
         dims = (1.8, 4.5, 0.0)
     try:
-        track = iso3888.track_for(spec, *dims)
+        track = track_for(spec, *dims)
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"{where('course')}: {exc}") from None
     return Course(spec["type"], None, track)
@@ -1048,4 +997,4 @@ def _make_driver(spec: dict, params, where, course=None, scen: Scenario | None =
 
 
 __all__ = ["Scenario", "ScenarioError", "load_scenario", "from_dict", "find_scenario",
-           "list_scenarios", "run_scenario", "split_overrides", "Course", "SECTIONS"]
+           "list_scenarios", "split_overrides", "Course", "SECTIONS"]

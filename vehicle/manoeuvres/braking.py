@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from vehicle import metrics as m
+from vehicle import signals as m
 from vehicle.conventions import CORNERS, GRAVITY
 
 

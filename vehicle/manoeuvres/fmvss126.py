@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from vehicle import metrics as m
+from vehicle import signals as m
 from vehicle.manoeuvres import steer_command
 from vehicle.conventions import GRAVITY
 

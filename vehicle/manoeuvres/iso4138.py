@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from vehicle import metrics as m
+from vehicle import signals as m
 from vehicle.conventions import GRAVITY
 from vehicle.manoeuvres import deg_per_g, steer_command
 
