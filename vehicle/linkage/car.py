@@ -165,7 +165,7 @@ def add_car_corner(spec, parent, prefix: str, setup: LinkageAxle, side: int, axl
         return None
     if tie["stiffness"] is not None:
         return (tie["tendon"], "tie_rod_drive", tie["stiffness"], (0.0, 0.0, 0.0))
-    return (tie["tendon"],) + steer_servo(*steering, scale=steer_per_tie_rod,
+    return (tie["tendon"],) + steer_servo(*steering, scale=setup.steer_per_tie_rod,
                                           offset=tie["length"])
 
 
