@@ -42,7 +42,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from vehicle.conventions import GRAVITY
+from vehicle.conventions import GRAVITY, kmh
 from vehicle.params import VehicleParams
 
 # How the MuJoCo car lays out each corner's unsprung mass (vehicle/build.py applies these;
@@ -361,6 +361,6 @@ def summary_lines(params: VehicleParams, d: Derived) -> list[str]:
         f"  axle cornering stiffness front {d.cornering_stiffness_front / 1000:.1f} kN/rad, "
         f"rear {d.cornering_stiffness_rear / 1000:.1f} kN/rad",
         f"  understeer gradient {us_deg_per_g:.2f} deg/g, characteristic speed "
-        f"{d.characteristic_speed * 3.6:.0f} km/h",
+        f"{kmh(d.characteristic_speed):.0f} km/h",
     ]
     return lines

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vehicle.conventions import mps
 from vehicle.drivers import cruise
 from vehicle.road import Feature, Road
 
@@ -130,7 +131,7 @@ def contact_validity(road: Road, params, tyre) -> dict:
     return {"model": model, "valid": not findings, "findings": findings, "message": message}
 
 
-def run(feature: Feature, points: int, speed: float = 20 / 3.6, duration: float = 2.5,
+def run(feature: Feature, points: int, speed: float = mps(20.0), duration: float = 2.5,
         vehicle: str = "sedan"):
     """The car over ``feature`` with ``points`` contact points; returns the Result."""
     from vehicle.simulate import Simulation, make_car
@@ -141,7 +142,7 @@ def run(feature: Feature, points: int, speed: float = 20 / 3.6, duration: float 
     return sim.run(duration, cruise(speed), output_dt=0.001)
 
 
-def convergence(feature: Feature, counts=(1, 5, 11, 21, 41), speed: float = 20 / 3.6) -> dict:
+def convergence(feature: Feature, counts=(1, 5, 11, 21, 41), speed: float = mps(20.0)) -> dict:
     """Peak front-left load, its steepest rate and the time history per number of points."""
     out = {}
     for n in counts:

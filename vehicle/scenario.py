@@ -59,6 +59,7 @@ import numpy as np
 from vehicle import limits, paths
 from vehicle import overrides as ovl
 from vehicle import road as road_mod
+from vehicle.conventions import mps
 from vehicle.drivers import (Circle, Constant, Driver, OpenLoopTorque, PathFollower, Polyline,
                              Profile, Ramp, Release, Scaled, Sine, SineWithDwell, SpeedPI,
                              Steering, Step, Table)
@@ -533,7 +534,7 @@ def _validate(raw: dict, path, where: _Where) -> Scenario:
         raise ScenarioError(str(exc)) from None
     init = raw.get("initial", {})
     if "speed_kmh" in init:
-        speed = number("initial", "speed_kmh", 0.0) / 3.6
+        speed = mps(number("initial", "speed_kmh", 0.0))
     else:
         speed = number("initial", "speed", 0.0)
     x0 = number("initial", "x", 0.0)
@@ -865,7 +866,7 @@ def _path_follower(spec, params, where, course) -> PathFollower:
 def _speed_target(spec, where, duration: float) -> Profile:
     key = "speed_kmh" if "speed_kmh" in spec else "speed"
     val = spec[key]
-    scale = 1 / 3.6 if key == "speed_kmh" else 1.0
+    scale = mps(1.0) if key == "speed_kmh" else 1.0
     if isinstance(val, dict):
         if "units" in val:
             raise ScenarioError(f"{where('driver.' + key, 'units')}: a speed profile has no "

@@ -56,7 +56,7 @@ import numpy as np
 
 from vehicle.contact import (H_WP, NWP, WP_CALPHA, WP_CKAPPA, WP_CLOW, WP_CX, WP_CY, WP_R0,
                              WP_SIGA, WP_SIGK, WP_TRANSIENT, WP_VLOW, low_speed_damping_for)
-from vehicle.conventions import GRAVITY
+from vehicle.conventions import GRAVITY, kmh
 
 MAX_SPEED = 100.0          # m/s: the speed range of the tyre-state modes (360 km/h)
 MAX_TIMESTEP = 0.01        # s: the largest timestep a Simulation accepts
@@ -118,7 +118,7 @@ class Stability:
             step = (f"largest stable timestep {lim.timestep_limit * 1000:.3g} ms "
                     f"({lim.kind} mode '{lim.label}', {lim.frequency_hz:.1f} Hz)")
         floor = max((m.speed_floor for m in self.modes), default=0.0)
-        slow = (f"; the steady slips need at least {floor * 3.6:.1f} km/h at this timestep"
+        slow = (f"; the steady slips need at least {kmh(floor):.1f} km/h at this timestep"
                 if floor > 0 else "")
         return (f"highest natural frequency {h.frequency_hz:.1f} Hz ({h.kind} mode "
                 f"'{h.label}'); {step}{slow}; integrator {self.integrator}")

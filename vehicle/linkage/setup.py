@@ -33,8 +33,6 @@ from vehicle.linkage.hardpoints import Hardpoints
 FD_STEP = 1e-3          # m of travel (or of tie-rod length) for central differences
 STEER_FIT_POINTS = 41
 STEER_MAP_ORDER = 5     # the kernel's polynomial (vehicle.contact, WP_STEER_C1..C5)
-#: the width drawn for a tyre model that gives none [m] (vehicle/build.py uses the same)
-FALLBACK_TYRE_WIDTH = 0.205
 
 
 def axle_index(hp: Hardpoints) -> int:
@@ -44,13 +42,14 @@ def axle_index(hp: Hardpoints) -> int:
 
 def wheel_setup(params, tyre, axle: int = 0) -> WheelSetup:
     """The wheel on a linkage upright: the equivalent car's wheel mass (the unsprung mass
-    less the upright share, vehicle.derived) and spin inertia, the tyre's size."""
+    less the upright share, vehicle.derived) and spin inertia, the tyre's size (every
+    vehicle.tyres.base.Tyre has a width)."""
     from vehicle.derived import UPRIGHT_MASS_FRACTION
 
     ax = params.axles[axle]
     return WheelSetup(mass=(1 - UPRIGHT_MASS_FRACTION) * ax.unsprung_mass,
                       spin_inertia=ax.wheel_spin_inertia, radius=tyre.unloaded_radius,
-                      width=getattr(tyre, "width", FALLBACK_TYRE_WIDTH))
+                      width=tyre.width)
 
 
 def check_match(hp: Hardpoints, params, tyre, tol: float = 2e-3) -> None:

@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from vehicle import signals as m
-from vehicle.conventions import CORNERS, GRAVITY
+from vehicle.conventions import CORNERS, GRAVITY, kmh
 
 
 def _static(params, tyre=None):
@@ -100,7 +100,7 @@ def evaluate(result, scenario=None, lock_slip: float = -0.5, params=None, tyre=N
     b_final = float(np.max(brake))
     t_build = m.crossing_time(t, brake, b_final, start=t0, rising=True) - t0
     fully = (v <= 0.8 * v0) & (v >= 0.1 * v0) & (t > t0)
-    out = {"brake_onset_s": t0, "initial_speed_kmh": 3.6 * v0,
+    out = {"brake_onset_s": t0, "initial_speed_kmh": kmh(v0),
            "stopping_distance_m": dist, "stopping_time_s": t_stop,
            "mean_deceleration": v0 / t_stop if t_stop > 0 else float("nan"),
            "mfdd": mfdd, "mfdd_g": mfdd / GRAVITY,

@@ -35,7 +35,7 @@ import numpy as np
 
 from vehicle import signals as m
 from vehicle.manoeuvres import steer_command
-from vehicle.conventions import GRAVITY
+from vehicle.conventions import GRAVITY, kmh
 
 SPEED_KMH = 80.0
 SIS_RATE_DEG_PER_S = 13.5
@@ -84,7 +84,7 @@ def evaluate_sis(result, scenario=None, ay_low_g: float = 0.1, ay_high_g: float 
     return {"a_deg": round(A, 1), "a_exact_deg": A, "fit_r2": r2,
             "direction": "left" if swa[i] >= 0 else "right",
             "peak_ay_g": float(abs(result["ay"][i]) / GRAVITY),
-            "speed_kmh": float(3.6 * np.mean(result["vx"]))}
+            "speed_kmh": float(kmh(np.mean(result["vx"])))}
 
 
 def swd_instants(t: np.ndarray, swa_deg: np.ndarray) -> dict:

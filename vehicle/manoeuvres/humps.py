@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from vehicle.conventions import CORNERS, GRAVITY
+from vehicle.conventions import CORNERS, GRAVITY, kmh
 
 
 def evaluate(result, scenario=None, x_from: float | None = None, x_to: float | None = None
@@ -29,7 +29,7 @@ def evaluate(result, scenario=None, x_from: float | None = None, x_to: float | N
     if sel.sum() < 3:
         raise ValueError("fewer than 3 samples in the x window")
     az = np.gradient(np.gradient(result["z"], t), t)
-    out = {"speed_kmh": float(3.6 * np.mean(result["vx"][sel])),
+    out = {"speed_kmh": float(kmh(np.mean(result["vx"][sel]))),
            "peak_vertical_acceleration": float(np.max(np.abs(az[sel]))),
            "peak_heave_m": float(np.max(np.abs(result["heave"][sel]))),
            "peak_pitch_deg": math.degrees(float(np.max(np.abs(result["pitch"][sel])))),

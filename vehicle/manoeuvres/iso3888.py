@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 from vehicle import signals as m
+from vehicle.conventions import GRAVITY, kmh, mps
 from vehicle.manoeuvres import params_of, steer_command
 from vehicle.manoeuvres.iso3888_track import (PART1_SECTIONS, PART2_SECTIONS, Lane, Track,
                                               clearances, cone_strikes, design_line,
@@ -50,11 +51,11 @@ def evaluate(result, scenario=None, cone_radius: float | None = None, track: Tra
             "completed": completed, "n_cones_struck": len(strikes), "cones_struck": strikes,
             "gates_missed": missed,
             "n_cones": len(cones),
-            "entry_speed_kmh": 3.6 * m.value_at(t, result["speed"], t_in),
-            "exit_speed_kmh": 3.6 * m.value_at(t, result["speed"], t_out)
+            "entry_speed_kmh": kmh(m.value_at(t, result["speed"], t_in)),
+            "exit_speed_kmh": kmh(m.value_at(t, result["speed"], t_out))
             if math.isfinite(t_out) else float("nan"),
             "min_clearance_m": float(d[:, j].min()), "closest_cone": list(cones[j]),
-            "peak_abs_ay_g": float(np.max(np.abs(result["ay"]))) / 9.81,
+            "peak_abs_ay_g": float(np.max(np.abs(result["ay"]))) / GRAVITY,
             "peak_abs_yaw_rate_deg_per_s": math.degrees(float(np.max(np.abs(
                 result["yaw_rate"])))),
             "peak_abs_steer_deg": math.degrees(float(np.max(np.abs(steer_command(result)))))}
@@ -73,7 +74,7 @@ def with_speed(scenario, speed_kmh: float):
     course = scenario.course
     duration = scenario.duration
     if course is not None and course.track is not None:
-        need = 1.2 * (course.track.exit_x + 20.0 - scenario.initial_x) / (speed_kmh / 3.6)
+        need = 1.2 * (course.track.exit_x + 20.0 - scenario.initial_x) / mps(speed_kmh)
         duration = max(duration, need)
     return scenario.with_changes(duration=duration, **{
         "initial.speed_kmh": speed_kmh, "initial.speed": None, "driver.speed_kmh": speed_kmh,

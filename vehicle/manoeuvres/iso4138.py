@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from vehicle import signals as m
-from vehicle.conventions import GRAVITY
+from vehicle.conventions import GRAVITY, kmh
 from vehicle.manoeuvres import deg_per_g, steer_command
 
 LOCAL_AT = (2.0, 4.0, 6.0)
@@ -89,7 +89,7 @@ def evaluate(result, scenario=None, ay_min: float = 1.0, ay_max: float = 4.0,
     out = {"direction": "left" if sign > 0 else "right",
            "radius_m": float(np.median(vx[ok] / np.maximum(np.abs(r[ok]), 1e-6))),
            "max_ay": float(a.max()), "max_ay_g": float(a.max() / GRAVITY),
-           "speed_at_max_ay_kmh": float(3.6 * vx[ok][np.argmax(a)])}
+           "speed_at_max_ay_kmh": float(kmh(vx[ok][np.argmax(a)]))}
     us, r2, n = m.gradient(a, dlt - kin, ay_min, ay_max)
     out["understeer_gradient"] = us
     out["understeer_gradient_deg_per_g"] = deg_per_g(us)

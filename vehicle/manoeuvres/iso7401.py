@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from vehicle import signals as m
+from vehicle.conventions import kmh
 from vehicle.manoeuvres import steer_command
 
 
@@ -52,7 +53,7 @@ def evaluate(result, scenario=None, steady_window: float = 1.0, ratio: float | N
     out["steering_wheel_angle_deg"] = math.degrees(out["steer_steady_rad"] * ratio)
     rate = np.gradient(steer, t)
     out["peak_steering_wheel_rate_deg_per_s"] = math.degrees(float(np.max(np.abs(rate))) * ratio)
-    out["speed_kmh"] = 3.6 * m.steady_value(t, result["vx"], lo)
+    out["speed_kmh"] = kmh(m.steady_value(t, result["vx"], lo))
     out["side_slip_steady_deg"] = math.degrees(m.steady_value(t, result["side_slip"], lo))
     out["roll_steady_deg"] = math.degrees(m.steady_value(t, result["roll"], lo))
     return out

@@ -19,7 +19,7 @@ import numpy as np
 
 from vehicle import signals as m
 from vehicle.manoeuvres import steer_command
-from vehicle.conventions import GRAVITY
+from vehicle.conventions import GRAVITY, kmh
 
 
 def evaluate_steady_state(result, scenario=None, window: float = 1.0, wheelbase=None
@@ -31,7 +31,7 @@ def evaluate_steady_state(result, scenario=None, window: float = 1.0, wheelbase=
     t = result["time"]
     lo = t[-1] - window
     v, ay, r, d = (m.steady_value(t, result[c], lo) for c in ("vx", "ay", "yaw_rate", "steer"))
-    out = {"speed_kmh": 3.6 * v, "ay": ay, "ay_g": ay / GRAVITY,
+    out = {"speed_kmh": kmh(v), "ay": ay, "ay_g": ay / GRAVITY,
            "yaw_rate_deg_per_s": math.degrees(r), "steer_deg": math.degrees(d),
            "side_slip_deg": math.degrees(m.steady_value(t, result["side_slip"], lo)),
            "roll_deg": math.degrees(m.steady_value(t, result["roll"], lo)),

@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from vehicle import comfort
-from vehicle.conventions import CORNERS
+from vehicle.conventions import CORNERS, kmh
 from vehicle.manoeuvres import params_of
 
 SETTLE = 20.0   # m travelled on the full-amplitude road before the window opens
@@ -84,7 +84,7 @@ def evaluate(result, scenario=None, x_from: float | None = None, x_to: float | N
     fs = 1.0 / float(np.median(np.diff(t)))
     az = seat_vertical_acceleration(result, params)
     wk = comfort.evaluate(az, fs, "Wk", window)
-    out = {"speed_kmh": float(3.6 * np.mean(result["vx"][window])),
+    out = {"speed_kmh": float(kmh(np.mean(result["vx"][window]))),
            "duration_s": float(t[window][-1] - t[window][0]),
            "seat_a_w_m_per_s2": wk.a_w, "seat_vdv_m_per_s1_75": wk.vdv,
            "seat_crest_factor": wk.crest_factor}

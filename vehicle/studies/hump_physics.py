@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, GRAVITY
+from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, GRAVITY, kmh, mps
 
 
 def _tyre(params, tyre=None):
@@ -313,13 +313,13 @@ def reasons(study) -> dict:
     # 3. low speed: the quasi-static warp split -----------------------------------------
     v0 = min(speeds)
     f_roll = (P["with_bars"]["roll_frequency_hz"], P["without_bars"]["roll_frequency_hz"])
-    low = {"speed_kmh": v0, "L_over_V_s": L / (v0 / 3.6),
+    low = {"speed_kmh": v0, "L_over_V_s": L / mps(v0),
            "roll_period_s": [1 / f_roll[0], 1 / f_roll[1]], "per_length": {}}
     for l in lengths:
         e = fmap[f"{l:g}"][f"{v0:g}"]
         row = {"all_corner": e["all_corner"], "all_margin_pct": e["all"]["margin_pct"],
                "roll_margin_pct": e["roll"]["margin_pct"],
-               "hump_duration_over_roll_period": l / (v0 / 3.6) * f_roll[1]}
+               "hump_duration_over_roll_period": l / mps(v0) * f_roll[1]}
         cf = {}
         for bar, p in ((True, pb), (False, pn)):
             h = study.histories[Case(v0, l, "split", bar).name]
@@ -347,7 +347,7 @@ def reasons(study) -> dict:
     follows = WHEEL_FOLLOWS_HOP_PERIODS / hop[0]
     rows = []
     for l, v, e in pts:
-        V = v / 3.6
+        V = mps(v)
         f = Feature(template["type"], 0.0, l, template["height_m"])
         rb, qb = roll_model_peaks(pb, f, V)
         rn, qn = roll_model_peaks(pn, f, V)
@@ -397,7 +397,7 @@ def reasons(study) -> dict:
     f_b = P["with_bars"]["bounce_frequency_hz"]
     short = []
     for l, v, e in pts:
-        V = v / 3.6
+        V = mps(v)
         if l / V > SHORT_HUMP_PERIOD_SHARE / f_b:
             continue
         f = Feature(template["type"], 0.0, l, template["height_m"])
@@ -421,7 +421,7 @@ def reasons(study) -> dict:
             (abs(r["rl"]["model_margin_pct"] - r["rl"]["sim_margin_pct"]) for r in short),
             default=None),
         # the speed above which the front wheel's input is shorter than its hop period
-        "speed_hump_shorter_than_hop_kmh": {f"{l:g}": 3.6 * l * hop[0] for l in lengths}}
+        "speed_hump_shorter_than_hop_kmh": {f"{l:g}": kmh(l * hop[0]) for l in lengths}}
 
     # 6. the front-to-rear delay ---------------------------------------------------------
     split = [n for n in N.values() if n["layout"] == "split"]
@@ -430,5 +430,5 @@ def reasons(study) -> dict:
         "max_delay_time_error_pct": max(
             abs(_pct(n["rear_delay_s"], n["rear_delay_nominal_s"])) for n in split),
         "min_speed_ratio": min(n["min_speed_kmh"] / n["speed_kmh"] for n in split),
-        "L_over_V_s": {f"{v:g}": L / (v / 3.6) for v in speeds}}
+        "L_over_V_s": {f"{v:g}": L / mps(v) for v in speeds}}
     return out

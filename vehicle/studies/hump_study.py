@@ -54,7 +54,7 @@ from pathlib import Path
 import numpy as np
 
 from vehicle import comfort
-from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, mps
+from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, kmh, mps
 from vehicle.studies import hump_physics
 
 BASE_SCENARIO = "hump_split_20kmh"
@@ -267,7 +267,7 @@ def analyse(case: Case, result, sim, car: int, pl: dict, seat: comfort.SeatPoint
     out["peak_abs_roll_rate"] = float(np.max(np.abs(result["roll_rate"][w])))
     roll = result["roll"] - _ref(t, result["roll"])
     out["t_peak_roll"] = float(t[w][int(np.argmax(np.abs(roll[w])))] - T_LEAD)
-    out["min_speed_kmh"] = float(np.min(result["vx"][w]) * 3.6)
+    out["min_speed_kmh"] = float(kmh(np.min(result["vx"][w])))
     out["max_roll"] = float(np.max(result["roll"][w] - _ref(t, result["roll"])))
     z_in = road_input(result, p, pl["road"])
     travel, onset = {}, {}

@@ -37,11 +37,12 @@ from pathlib import Path
 
 import numpy as np
 
+from vehicle.conventions import GRAVITY, kmh, mps
 from vehicle.correlation import compare
 
 CHANNELS = ("ay", "yaw_rate", "roll")
 STEP_AMPLITUDES = (0.02, 0.04, 0.06, 0.08)     # rad road-wheel, at 80 km/h
-STEP_SPEED = 80.0 / 3.6
+STEP_SPEED = mps(80.0)
 STEP_DURATION = 4.0
 LANE_CHANGE = "lane_change_seed_80kmh"
 STEADY_TURN = "iso4138_r40_left"
@@ -326,7 +327,7 @@ def report_markdown(result: dict) -> str:
                      f"({links}): toe {rc['compliance_toe_per_fy_tyre'] * 1000 * dg:+.4f} deg "
                      "per kN of cornering force with the tyre's aligning moment (pneumatic "
                      f"trail {rc['pneumatic_trail'] * mm:.0f} mm), i.e. "
-                     f"{rc['compliance_understeer'] * 9.80665 * dg:+.3f} deg/g of compliance "
+                     f"{rc['compliance_understeer'] * GRAVITY * dg:+.3f} deg/g of compliance "
                      "understeer (vehicle.linkage.kc).")
     first = next(iter(rcs))
     lines += ["", "## NRMSE (normalised by the equivalent car's peak) and steady values", "",
@@ -384,7 +385,7 @@ def _diagnosis(result: dict) -> str:
                         for ay, d, h, _ in rows)
     yaw = " -> ".join(f"{100 * y:+.1f} %" for *_, y in rows)
     heights = ", ".join(f"{a} {rc['design_height'] * mm:.0f} mm" for a, rc in rcs.items())
-    budget = sum(rc["compliance_understeer"] for rc in rcs.values()) * 9.80665 * 180 / math.pi
+    budget = sum(rc["compliance_understeer"] for rc in rcs.values()) * GRAVITY * 180 / math.pi
     text = (f"Lateral acceleration and yaw rate agree closely in the lane change (NRMSE ay "
             f"{lc['ay']['nrmse']:.3f}, yaw rate {lc['yaw_rate']['nrmse']:.3f}): same tyres, "
             "steer, wheel rates and bars. Roll is where they part: the equivalent car's roll "
@@ -438,7 +439,7 @@ def _plots(res: dict, out: Path, tag: str) -> list[Path]:
         ax.set_ylabel(f"steady {ch} [{unit}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend()
-    fig.suptitle(f"step steers at {STEP_SPEED * 3.6:.0f} km/h: equivalent car vs {res['label']}")
+    fig.suptitle(f"step steers at {kmh(STEP_SPEED):.0f} km/h: equivalent car vs {res['label']}")
     fig.tight_layout()
     paths = [out / f"steady_{tag}.png"]
     fig.savefig(paths[-1])
