@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from vehicle.contact import radial_spring_rate
-from vehicle.enveloping import OBSTACLES, convergence
+from vehicle.studies.enveloping_study import OBSTACLES, convergence
 
 
 def test_radial_springs_match_the_static_load():

@@ -190,12 +190,13 @@ class _SharedDeclarations:
 def _cmd_info(args) -> int:
     from vehicle.derived import derive, summary_lines
     from vehicle.params import load_preset
-    from vehicle.stability import for_params
+    from vehicle.simulate import Simulation, make_car
+    from vehicle.stability import analyse
 
     p = load_preset(args.preset, args.set)
     d = derive(p)
     linkage = _linkage_info(p)
-    stab = for_params(p)
+    stab = analyse(Simulation(make_car(p), timestep=0.001))
     if args.json:
         print(json.dumps({"preset": p.name, **d.as_dict(), "linkage": linkage,
                           "stability": stab.as_dict()}, indent=2,
@@ -303,7 +304,7 @@ def _sweep_arguments(p) -> None:
 
 
 def _cmd_enveloping(args) -> int:
-    from vehicle.enveloping import report
+    from vehicle.studies.enveloping_study import report
 
     for p in report(Path(args.out)):
         print(p)

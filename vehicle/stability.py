@@ -421,9 +421,3 @@ def analyse(sim) -> Stability:
         raise NotImplementedError(f"stability analysis for the {integ} integrator")
     return Stability(modes=modes, integrator=integ)
 
-
-def for_params(params, tyre=None, timestep: float = 0.001) -> Stability:
-    """:func:`analyse` of a Simulation of one car with these parameters (vehicle info)."""
-    from vehicle.simulate import Simulation, make_car
-
-    return analyse(Simulation(make_car(params, tyre=tyre), timestep=timestep))
