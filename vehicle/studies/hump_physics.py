@@ -23,11 +23,13 @@ import math
 import numpy as np
 
 from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, GRAVITY, kmh, mps
+from vehicle.derived import derive
+from vehicle.road import Feature
+from vehicle.studies.hump_cases import NO_BAR, Case
+from vehicle.tyres import make_tyre
 
 
 def _tyre(params, tyre=None):
-    from vehicle.tyres import make_tyre
-
     return make_tyre(params) if tyre is None else tyre
 
 
@@ -66,8 +68,6 @@ def quasi_static_travel(params, z_road, tyre=None) -> np.ndarray:
     stiffer an axle is in roll (a bar), the more of its own input it passes to the body and
     the less it deflects, and the more the *other* axle is twisted by that roll.
     """
-    from vehicle.derived import derive
-
     z = np.atleast_2d(np.asarray(z_road, dtype=float))
     if z.ndim != 2 or z.shape[-1] != 4:
         raise ValueError(f"z_road: shape {z.shape}, expected (n, 4) for fl, fr, rl, rr")
@@ -105,8 +105,6 @@ def warp_shares(params, tyre=None) -> dict:
     roll and the |twist| of the front and rear suspension [rad/rad]; plus the axles' roll
     stiffnesses [N m/rad] (suspension, and with the tyres in series), the front shares and
     the gravity term G."""
-    from vehicle.derived import derive
-
     d = derive(params, _tyre(params, tyre))
     ks = np.array([d.front.roll_stiffness, d.rear.roll_stiffness])
     k = np.array([d.front.roll_stiffness_with_tyres, d.rear.roll_stiffness_with_tyres])
@@ -128,8 +126,6 @@ def roll_frequency_hz(params, tyre=None) -> float:
     """Undamped roll frequency of the sprung body [Hz] about the ground-level roll axis of
     the equivalent suspension, the axles' suspension and tyre roll stiffnesses in series
     and the gravity term: sqrt((K_f + K_r - m_s g h_s) / (I_xx + m_s h_s^2)) / 2 pi."""
-    from vehicle.derived import derive
-
     d = derive(params, _tyre(params, tyre))
     k = d.front.roll_stiffness_with_tyres + d.rear.roll_stiffness_with_tyres
     ms, h = params.sprung_mass, params.cg_height
@@ -152,8 +148,6 @@ def roll_model_peaks(params, feature, speed: float, tyre=None, dt: float = 1e-3
     the gravity term of :func:`quasi_static_travel`. Valid while the wheels follow the
     hump, i.e. the hump lasts well over a wheel-hop period."""
     from scipy import signal
-
-    from vehicle.derived import derive
 
     d = derive(params, _tyre(params, tyre))
     k = np.array([d.front.roll_stiffness_with_tyres, d.rear.roll_stiffness_with_tyres])
@@ -201,9 +195,6 @@ def divider_margin(params, axle: int, tyre=None) -> float:
 
 def physics_figures(params) -> dict:
     """The figures the report's reasons rest on, for the car with and without its bars."""
-    from vehicle.derived import derive
-    from vehicle.studies.hump_study import NO_BAR
-
     nobar = params.with_overrides(NO_BAR)
     out = {}
     for key, p in (("with_bars", params), ("without_bars", nobar)):
@@ -264,9 +255,6 @@ def where_text(fmap: dict, test, speeds, lengths) -> str:
 def reasons(study) -> dict:
     """The physical reasons of the report, each with the numbers it rests on (computed from
     the study's map, its cases and the closed forms above; see the report's "Why")."""
-    from vehicle.road import Feature
-    from vehicle.studies.hump_study import NO_BAR, Case
-
     m, fmap, N = study.meta, study.map, study.numbers
     speeds, lengths = m["speeds_kmh"], m["lengths_m"]
     P = m["physics"]

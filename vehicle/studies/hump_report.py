@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 
 from vehicle.conventions import CORNERS, deg
+from vehicle.results import write_json
+from vehicle.studies.hump_cases import MEASURE_NAMES, TRAVEL_MEASURES, Case
 
 HEAT_MEASURES = ("fl", "fr", "rl", "rr", "front", "rear", "all", "rms", "front_twist",
                  "rear_twist", "roll", "roll_rate")
 
 
 def _case(v, l, lay, bar):
-    from vehicle.studies.hump_study import Case
-
     return Case(float(v), float(l), lay, bar).name
 
 
@@ -40,8 +40,6 @@ def plots(study, out: Path) -> list[Path]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from vehicle.studies.hump_study import MEASURE_NAMES, TRAVEL_MEASURES
 
     m = study.meta
     speeds, lengths = m["speeds_kmh"], m["lengths_m"]
@@ -279,9 +277,23 @@ def why_lines(study) -> list[str]:
     return L
 
 
-def markdown(study, pngs: list[Path]) -> str:
-    from vehicle.studies.hump_study import MEASURE_NAMES, TRAVEL_MEASURES, console_lines
+def console_lines(cond: dict, fmap: dict) -> list[str]:
+    """What `vehicle study hump` prints: the condition under which the finding holds."""
+    n_roll = sum(e["roll"]["margin_pct"] > 0 for r in fmap.values() for e in r.values())
+    n_rate = sum(e["roll_rate"]["margin_pct"] > 0 for r in fmap.values() for e in r.values())
+    n = sum(len(r) for r in fmap.values())
+    lines = ["anti-roll-bar finding (with the bars: travel lower, roll angle and roll rate "
+             "higher) holds"]
+    for m in ("all", "front", "rear", "rms"):
+        c = cond[m]
+        lines.append(f"  by the {MEASURE_NAMES[m]}: {c['text']} "
+                     f"({c['grid_points_holding']}/{c['grid_points']} grid points)")
+    lines.append(f"  roll angle higher with the bars at {n_roll}/{n} grid points, roll rate "
+                 f"higher at {n_rate}/{n}")
+    return lines
 
+
+def markdown(study, pngs: list[Path]) -> str:
     m, N = study.meta, study.numbers
     speeds, lengths = m["speeds_kmh"], m["lengths_m"]
     fleets = m["fleets"]
@@ -367,8 +379,6 @@ def markdown(study, pngs: list[Path]) -> str:
 
 def write_report(study, out) -> list[Path]:
     """``report.md``, ``summary.json``, ``timeseries.npz`` and the PNGs into ``out``."""
-    from vehicle.results import write_json
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     pngs = plots(study, out)

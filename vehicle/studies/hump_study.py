@@ -54,15 +54,19 @@ from pathlib import Path
 import numpy as np
 
 from vehicle import comfort
-from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, kmh, mps
-from vehicle.studies import hump_physics
+from vehicle.build import CarSpec
+from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, kmh
+from vehicle.params import parse_override
+from vehicle.scenario import load_scenario
+from vehicle.simulate import Simulation
+from vehicle.studies import hump_physics, hump_report
+from vehicle.studies.hump_cases import (FULL_SPEEDS_KMH, LAYOUTS, LENGTHS_M,  # noqa: F401
+                                        MAP_MEASURES, MEASURE_NAMES, NO_BAR, PART_MEASURES,
+                                        SPEEDS_KMH, TRAVEL_MEASURES, Case, cases)
+from vehicle.studies.hump_report import console_lines
+from vehicle.tyres import make_tyre
 
 BASE_SCENARIO = "hump_split_20kmh"
-LENGTHS_M = (0.9, 1.8, 3.7)
-SPEEDS_KMH = (5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0)
-FULL_SPEEDS_KMH = (10.0, 40.0)
-LAYOUTS = ("split", "full")
-NO_BAR = {"suspension.front.anti_roll_bar_rate": 0.0, "suspension.rear.anti_roll_bar_rate": 0.0}
 T_LEAD = 0.6          # s from the start until the front axle reaches the hump
 T_AFTER = 2.0         # s simulated after the rear axle leaves the hump
 OUTPUT_DT = 0.002     # s: fs = 500 Hz, above twice Wk's 100 Hz band limit
@@ -73,52 +77,6 @@ FLEET_MAX_CARS = 32   # cars per fleet (memory of the recorded states)
 FLEET_DURATION_RATIO = 0.7  # a fleet takes cases needing >= this share of its longest run
 ONSET = 1e-3          # m of road input under a wheel that counts as its arrival
 HUMP_SPACING_MARGIN = 5.0   # m between the farthest reach of one hump's cars and the next
-
-#: travel measures of the map (see the module docstring); each corner is one too
-TRAVEL_MEASURES = ("front", "rear", "all", "rms")
-MEASURE_NAMES = {"front": "front-axle peak |travel|", "rear": "rear-axle peak |travel|",
-                 "all": "all-corner peak |travel|", "rms": "r.m.s. travel (4 corners)",
-                 "fl": "fl peak |travel|", "fr": "fr peak |travel|", "rl": "rl peak |travel|",
-                 "rr": "rr peak |travel|", "roll": "peak |roll|", "roll_rate": "peak |roll rate|",
-                 "a_w": "seat a_w (Wk)", "front_bounce": "front bounce/pitch part",
-                 "rear_bounce": "rear bounce/pitch part", "front_twist": "front-axle twist",
-                 "rear_twist": "rear-axle twist"}
-#: the parts of each axle's travel: bounce/pitch (mean of the axle's corners) and twist (half
-#: the left-right difference); the bars act on the twist only
-PART_MEASURES = ("front_bounce", "rear_bounce", "front_twist", "rear_twist")
-MAP_MEASURES = CORNERS + TRAVEL_MEASURES + ("roll", "roll_rate", "a_w") + PART_MEASURES
-
-
-@dataclass(frozen=True)
-class Case:
-    speed_kmh: float
-    length_m: float
-    layout: str       # "split" (left track only) or "full" (both tracks)
-    bar: bool         # True: the preset's anti-roll bars; False: both bars removed
-
-    @property
-    def name(self) -> str:
-        return (f"{self.layout}_{self.length_m:g}m_{self.speed_kmh:g}kmh_"
-                f"{'bar' if self.bar else 'nobar'}")
-
-    @property
-    def overrides(self) -> dict:
-        return {} if self.bar else dict(NO_BAR)
-
-    @property
-    def speed(self) -> float:
-        return mps(self.speed_kmh)
-
-
-def cases(speeds=SPEEDS_KMH, lengths=LENGTHS_M, full_speeds=FULL_SPEEDS_KMH) -> list[Case]:
-    """Every case of the grid: split humps at every (length, speed), full-width ones at every
-    (length, full speed), each with and without the bars."""
-    out = [Case(float(v), float(l), "split", bar) for l in lengths for v in speeds
-           for bar in (True, False)]
-    out += [Case(float(v), float(l), "full", bar) for l in lengths for v in full_speeds
-            for bar in (True, False)]
-    return out
-
 
 def _check_grid(speeds, lengths, full_speeds) -> None:
     for what, vals, lo, hi in (("speeds", speeds, 1.0, 150.0), ("lengths", lengths, 0.1, 20.0),
@@ -140,8 +98,6 @@ def case_duration(case: Case, wheelbase: float) -> float:
 
 def _overrides(overrides) -> dict:
     """Vehicle overrides as a dict: from a dict or a list of ``PATH=VALUE`` words."""
-    from vehicle.params import parse_override
-
     if not overrides:
         return {}
     if isinstance(overrides, dict):
@@ -154,8 +110,6 @@ def plan(speeds=SPEEDS_KMH, lengths=LENGTHS_M, full_speeds=FULL_SPEEDS_KMH,
     """The road, the humps, the per-case scenarios (from the base one) and durations.
     ``overrides`` (dict, or ``PATH=VALUE`` words) change the car of every case; the no-bar
     cases then set both bar rates to 0."""
-    from vehicle.scenario import load_scenario
-
     speeds, lengths, full_speeds = (tuple(float(v) for v in s)
                                     for s in (speeds, lengths, full_speeds))
     _check_grid(speeds, lengths, full_speeds)
@@ -426,22 +380,6 @@ def conditions(fmap: dict, speeds, lengths) -> dict:
     return out
 
 
-def console_lines(cond: dict, fmap: dict) -> list[str]:
-    """What `vehicle study hump` prints: the condition under which the finding holds."""
-    n_roll = sum(e["roll"]["margin_pct"] > 0 for r in fmap.values() for e in r.values())
-    n_rate = sum(e["roll_rate"]["margin_pct"] > 0 for r in fmap.values() for e in r.values())
-    n = sum(len(r) for r in fmap.values())
-    lines = ["anti-roll-bar finding (with the bars: travel lower, roll angle and roll rate "
-             "higher) holds"]
-    for m in ("all", "front", "rear", "rms"):
-        c = cond[m]
-        lines.append(f"  by the {MEASURE_NAMES[m]}: {c['text']} "
-                     f"({c['grid_points_holding']}/{c['grid_points']} grid points)")
-    lines.append(f"  roll angle higher with the bars at {n_roll}/{n} grid points, roll rate "
-                 f"higher at {n_rate}/{n}")
-    return lines
-
-
 @dataclass
 class Study:
     numbers: dict          # case name -> per-case numbers
@@ -463,10 +401,6 @@ def run(speeds=SPEEDS_KMH, lengths=LENGTHS_M, full_speeds=FULL_SPEEDS_KMH,
     """Run the grid in fleets and analyse it; ``overrides`` as for :func:`plan`.
     ``keep_results=False`` drops each fleet's MuJoCo model and recorded states once its
     cases are analysed (Study.results and Study.sims are then None): less memory."""
-    from vehicle.build import CarSpec
-    from vehicle.simulate import Simulation
-    from vehicle.tyres import make_tyre
-
     seat = seat or comfort.SeatPoint()
     pl = plan(speeds, lengths, full_speeds, base, output_dt, overrides)
     scen, dur = pl["scenarios"], pl["durations"]
@@ -544,8 +478,6 @@ def run(speeds=SPEEDS_KMH, lengths=LENGTHS_M, full_speeds=FULL_SPEEDS_KMH,
 def write_report(study: Study, out) -> list[Path]:
     """``report.md``, ``summary.json``, ``timeseries.npz`` and the PNGs into ``out``
     (vehicle.studies.hump_report)."""
-    from vehicle.studies import hump_report
-
     return hump_report.write_report(study, out)
 
 
