@@ -23,10 +23,10 @@ linkage's own closures, vehicle.linkage.setup: no K&C rig is built), and
 * travel: the corner's travel joint (the lower-arm hinge of a double wishbone, the strut
   slide of a MacPherson; vehicle.linkage.build.TRAVEL_JOINT) is named ``suspension``
   (vehicle.names); travel [m] = joint position / ``travel_rate`` (d(joint)/ds at design,
-  vehicle.linkage.setup; linear, ~1 % off at full bump). The anti-roll bar is a fixed tendon over the two
-  travel joints with coefficients +-1/travel_rate (its length is then the travel
-  difference in metres, the equivalent bar's variable) and the bump/rebound stops are the
-  joint's range, ``[-rebound, bump] * travel_rate``;
+  vehicle.linkage.setup; linear, ~1 % off at full bump). The anti-roll bar is a fixed
+  tendon over the two travel joints with coefficients +-1/travel_rate (its length is then
+  the travel difference in metres, the equivalent bar's variable) and the bump/rebound
+  stops are the joint's range, ``[-rebound, bump] * travel_rate``;
 * links: those the hardpoint file's ``[compliance]`` names (tie rod, arm legs) are
   spring-dampers about their design length (vehicle.linkage.build, ``compliant=True``),
   the rest rigid equalities; the K&C rig's kinematics are the rigid closure and its
@@ -51,8 +51,9 @@ import json
 from dataclasses import dataclass
 
 from vehicle import names
-from vehicle.linkage.build import LINKAGE_SOLIMP, TRAVEL_JOINT, SpringSetup, WheelSetup, \
-    add_corner, corner_site_position
+from vehicle.derived import derive
+from vehicle.linkage.build import (LINKAGE_SOLIMP, TRAVEL_JOINT, SpringSetup, WheelSetup,
+                                   add_corner, corner_site_position)
 from vehicle.linkage.corner import Corner
 from vehicle.linkage.hardpoints import Hardpoints, load_hardpoints
 from vehicle.linkage.setup import (STEER_MAP_ORDER, axle_index, check_match, spring_setup,
@@ -99,8 +100,6 @@ _CACHE: dict[str, LinkageAxle] = {}
 
 
 def _axle_setup(params, tyre, axle: int) -> LinkageAxle:
-    from vehicle.derived import derive
-
     ax = params.axles[axle]
     hp0 = load_hardpoints(ax.hardpoints)
     where = f"suspension.{('front', 'rear')[axle]}.hardpoints = {hp0.path}"

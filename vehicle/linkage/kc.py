@@ -16,9 +16,9 @@ anti-pitch (anti-dive on a front axle, anti-lift on a rear one, ``anti_braking_p
 the axle's brake share); the tie-rod force the steering (toe-link) load. Link
 compliance (the tie rod and the arm legs as springs in series with the rigid links,
 stiffness from the hardpoint file's ``[compliance]``; the car models them so): each link's
-force change under a test force over its stiffness is its extension, and the closure at those lengths gives the
-compliance steer, camber and patch displacement per newton (first order, exact for the
-linear springs at small loads). The arm pivots and ball joints stay rigid.
+force change under a test force over its stiffness is its extension, and the closure at
+those lengths gives the compliance steer, camber and patch displacement per newton (first
+order, exact for the linear springs at small loads). The arm pivots and ball joints stay rigid.
 """
 from __future__ import annotations
 
@@ -28,10 +28,14 @@ import mujoco
 import numpy as np
 
 from vehicle.conventions import GRAVITY
+from vehicle.derived import derive
 from vehicle.linkage.build import SpringSetup
+from vehicle.linkage.car import axle_setup
 from vehicle.linkage.hardpoints import HardpointError, Hardpoints, load_hardpoints
 from vehicle.linkage.rig import KCRig, build_rig
 from vehicle.linkage.setup import FD_STEP, check_match, spring_setup
+from vehicle.params import load_preset
+from vehicle.tyres import make_tyre
 
 BUMP_STEP = 0.005       # m between points of the bump curves
 ROLL_MAX = math.radians(4.0)
@@ -43,9 +47,6 @@ TEST_MOMENT = 100.0     # N m about z on the upright (an aligning moment)
 def make_rig(suspension: str | Hardpoints = "double_wishbone", params=None, tyre=None,
              preload: bool = True) -> KCRig:
     """The K&C rig of a hardpoint file (name, type or path) on a vehicle (default sedan)."""
-    from vehicle.params import load_preset
-    from vehicle.tyres import make_tyre
-
     params = load_preset("sedan") if params is None else params
     tyre = make_tyre(params) if tyre is None else tyre
     hp = suspension if isinstance(suspension, Hardpoints) else load_hardpoints(suspension)
@@ -56,8 +57,6 @@ def make_rig(suspension: str | Hardpoints = "double_wishbone", params=None, tyre
 def installed_design(params, tyre, axle: int = 0) -> dict:
     """:func:`design_point` of the linkage axle ``axle`` (0 front, 1 rear) of ``params`` as
     the car builds it (vehicle.linkage.car.axle_setup: its masses and coil-over)."""
-    from vehicle.linkage.car import axle_setup
-
     s = axle_setup(params, tyre, axle)
     return design_point(KCRig(s.hp, params, tyre, s.spring))
 
@@ -103,8 +102,6 @@ def trim_bump_steer(hp: Hardpoints, params, tyre, travels=(-0.06, -0.03, 0.03, 0
 
 def design_point(rig: KCRig, h: float = FD_STEP) -> dict:
     """Every number at design position (SI; see the module docstring)."""
-    from vehicle.derived import derive
-
     rig.reset()
     m0 = rig.measure()
     left = m0[0]

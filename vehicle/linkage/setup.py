@@ -26,6 +26,7 @@ import warnings
 
 import numpy as np
 
+from vehicle.derived import UPRIGHT_MASS_FRACTION, derive
 from vehicle.linkage.build import SpringSetup, WheelSetup
 from vehicle.linkage.corner import Corner
 from vehicle.linkage.hardpoints import Hardpoints
@@ -44,8 +45,6 @@ def wheel_setup(params, tyre, axle: int = 0) -> WheelSetup:
     """The wheel on a linkage upright: the equivalent car's wheel mass (the unsprung mass
     less the upright share, vehicle.derived) and spin inertia, the tyre's size (every
     vehicle.tyres.base.Tyre has a width)."""
-    from vehicle.derived import UPRIGHT_MASS_FRACTION
-
     ax = params.axles[axle]
     return WheelSetup(mass=(1 - UPRIGHT_MASS_FRACTION) * ax.unsprung_mass,
                       spin_inertia=ax.wheel_spin_inertia, radius=tyre.unloaded_radius,
@@ -54,8 +53,6 @@ def wheel_setup(params, tyre, axle: int = 0) -> WheelSetup:
 
 def check_match(hp: Hardpoints, params, tyre, tol: float = 2e-3) -> None:
     """Warn when the hardpoints were laid out for another track or ride height."""
-    from vehicle.derived import derive
-
     i = axle_index(hp)
     track = 2 * hp.wheel_centre[1]
     d = derive(params, tyre)
@@ -93,8 +90,6 @@ def spring_setup(hp: Hardpoints, params, tyre=None, preload: bool = True,
     i = axle_index(hp)
     ax = params.axles[i]
     if load is None:
-        from vehicle.derived import derive
-
         d = derive(params, tyre)
         load = (d.front, d.rear)[i].sprung_corner_load if preload else 0.0
     force = load / mr

@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 
 from vehicle.conventions import GRAVITY
+from vehicle.params import from_dict
 
 #: metric name -> (module, function name)
 _REGISTRY = {
@@ -81,8 +82,6 @@ def steer_command(result):
 def params_of(scenario, result):
     """The car that ran: the result's recorded parameters (they include command-line
     overrides), else the scenario's."""
-    from vehicle.params import from_dict
-
     raw = result.meta.get("vehicle") if result is not None else None
     if raw:
         try:

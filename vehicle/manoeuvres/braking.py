@@ -33,12 +33,12 @@ import numpy as np
 
 from vehicle import signals as m
 from vehicle.conventions import CORNERS, GRAVITY, kmh
+from vehicle.derived import derive
+from vehicle.manoeuvres import params_of
+from vehicle.tyres import make_tyre
 
 
 def _static(params, tyre=None):
-    from vehicle.derived import derive
-    from vehicle.tyres import make_tyre
-
     tyre = make_tyre(params) if tyre is None else tyre
     d = derive(params, tyre)
     mu = min(tyre.peak_friction(d.front.static_corner_load)[0],
@@ -82,8 +82,6 @@ def evaluate(result, scenario=None, lock_slip: float = -0.5, params=None, tyre=N
     if params is None:
         if scenario is None:
             raise ValueError("braking.evaluate needs params or a scenario")
-        from vehicle.manoeuvres import params_of
-
         params = params_of(scenario, result)
     t, x, y, v = result["time"], result["x"], result["y"], result["speed"]
     brake = result["brake_command"]

@@ -34,8 +34,9 @@ import math
 import numpy as np
 
 from vehicle import signals as m
-from vehicle.manoeuvres import steer_command
 from vehicle.conventions import GRAVITY, kmh
+from vehicle.manoeuvres import params_of, steer_command
+from vehicle.scenario import load_scenario
 
 SPEED_KMH = 80.0
 SIS_RATE_DEG_PER_S = 13.5
@@ -55,7 +56,6 @@ def _ratio(scenario, result, ratio):
         return ratio
     if scenario is None:
         return 16.0
-    from vehicle.manoeuvres import params_of
 
     return params_of(scenario, result)["steering.ratio"]
 
@@ -205,8 +205,6 @@ def run_series(overrides=None, directions=(1, -1), amplitudes=None, sis="fmvss12
     |A|), then the sine-with-dwell series in each direction. Returns
     {"a_deg", "sis": [...], "runs": [...], "passed"}; ``amplitudes`` [deg] replaces the
     standard's series (a shorter check)."""
-    from vehicle.scenario import load_scenario
-
     sis_sc = load_scenario(sis)
     sis_runs = []
     sim = sis_sc.simulation(overrides)

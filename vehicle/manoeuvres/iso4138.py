@@ -33,7 +33,8 @@ import numpy as np
 
 from vehicle import signals as m
 from vehicle.conventions import GRAVITY, kmh
-from vehicle.manoeuvres import deg_per_g, steer_command
+from vehicle.manoeuvres import deg_per_g, params_of, steer_command
+from vehicle.scenario import load_scenario
 
 LOCAL_AT = (2.0, 4.0, 6.0)
 
@@ -56,8 +57,6 @@ def evaluate(result, scenario=None, ay_min: float = 1.0, ay_max: float = 4.0,
     sample) defaults to the distance from the scenario's course circle, if it has one.
     """
     if scenario is not None and (wheelbase is None or ratio is None):
-        from vehicle.manoeuvres import params_of
-
         p = params_of(scenario, result)
         wheelbase = p.wheelbase if wheelbase is None else wheelbase
         ratio = p["steering.ratio"] if ratio is None else ratio
@@ -136,8 +135,6 @@ def combine(left: dict, right: dict) -> dict:
 def run(radius: int = 40, overrides=None) -> dict:
     """Both directions of scenarios/iso4138_r{radius}_{left,right}.toml; returns
     {"left": ..., "right": ..., "mean": ...}."""
-    from vehicle.scenario import load_scenario
-
     res = {}
     for side in ("left", "right"):
         sc = load_scenario(f"iso4138_r{radius}_{side}")

@@ -25,7 +25,7 @@ import numpy as np
 
 from vehicle import signals as m
 from vehicle.conventions import kmh
-from vehicle.manoeuvres import steer_command
+from vehicle.manoeuvres import params_of, steer_command
 
 
 def evaluate(result, scenario=None, steady_window: float = 1.0, ratio: float | None = None
@@ -34,8 +34,6 @@ def evaluate(result, scenario=None, steady_window: float = 1.0, ratio: float | N
     if ratio is None:
         ratio = 16.0
         if scenario is not None:
-            from vehicle.manoeuvres import params_of
-
             ratio = params_of(scenario, result)["steering.ratio"]
     t, steer = result["time"], steer_command(result)
     out = {}

@@ -18,15 +18,13 @@ import math
 import numpy as np
 
 from vehicle import signals as m
-from vehicle.manoeuvres import steer_command
 from vehicle.conventions import GRAVITY, kmh
+from vehicle.manoeuvres import deg_per_g, params_of, steer_command
 
 
 def evaluate_steady_state(result, scenario=None, window: float = 1.0, wheelbase=None
                           ) -> dict:
     if wheelbase is None:
-        from vehicle.manoeuvres import params_of
-
         wheelbase = params_of(scenario, result).wheelbase
     t = result["time"]
     lo = t[-1] - window
@@ -40,8 +38,6 @@ def evaluate_steady_state(result, scenario=None, window: float = 1.0, wheelbase=
         out["yaw_rate_gain_per_s"] = r / d
         out["ay_gain"] = ay / d
     if ay:
-        from vehicle.manoeuvres import deg_per_g
-
         out["understeer_estimate_deg_per_g"] = deg_per_g((d - wheelbase * r / v) / ay)
     return out
 

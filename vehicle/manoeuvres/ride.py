@@ -29,6 +29,7 @@ import numpy as np
 from vehicle import comfort
 from vehicle.conventions import CORNERS, kmh
 from vehicle.manoeuvres import params_of
+from vehicle.params import from_dict
 
 SETTLE = 20.0   # m travelled on the full-amplitude road before the window opens
 
@@ -64,8 +65,6 @@ def evaluate(result, scenario=None, x_from: float | None = None, x_to: float | N
              ) -> dict:
     params = params_of(scenario, result) if scenario is not None else None
     if params is None:
-        from vehicle.params import from_dict
-
         params = from_dict(result.meta["vehicle"])
     d_from, d_to = default_window(scenario, params) if scenario is not None else (None, None)
     x_from = d_from if x_from is None else x_from

@@ -20,6 +20,7 @@ import numpy as np
 from vehicle.conventions import GRAVITY
 from vehicle.linkage.hardpoints import SHIPPED, TYPES
 from vehicle.linkage.kc import KCRig, bump_curves, design_point, make_rig, roll_curves
+from vehicle.params import load_preset
 
 
 def _write_csv(path: Path, curves: dict[str, np.ndarray]) -> None:
@@ -151,7 +152,6 @@ def main(args=None) -> int:
         ap = argparse.ArgumentParser(prog="vehicle kc", description=__doc__.split("\n\n")[0])
         add_arguments(ap)
         args = ap.parse_args(args)
-    from vehicle.params import load_preset
 
     params = load_preset(args.preset, getattr(args, "set", None))
     if getattr(args, "hardpoints", None):

@@ -38,7 +38,13 @@ from pathlib import Path
 import numpy as np
 
 from vehicle.conventions import GRAVITY, kmh, mps
-from vehicle.correlation import compare
+from vehicle.correlation import compare, planar_counterpart
+from vehicle.drivers import Step, cruise
+from vehicle.linkage import kc
+from vehicle.linkage.car import axle_setup
+from vehicle.manoeuvres import iso4138
+from vehicle.scenario import find_scenario, load_scenario
+from vehicle.simulate import Simulation, make_car
 
 CHANNELS = ("ay", "yaw_rate", "roll")
 STEP_AMPLITUDES = (0.02, 0.04, 0.06, 0.08)     # rad road-wheel, at 80 km/h
@@ -63,8 +69,6 @@ def layout_label(front: str, rear: str) -> str:
 
 
 def _step_run(sim, amplitude: float):
-    from vehicle.drivers import Step, cruise
-
     sim.reset(speeds=STEP_SPEED)
     return sim.run(STEP_DURATION, cruise(STEP_SPEED, Step(amplitude, t0=0.5, rate=0.4)), 0.005)
 
@@ -73,9 +77,6 @@ def run_pair(preset: str = "sedan", front: str = "double_wishbone", rear: str = 
              amplitudes=STEP_AMPLITUDES, overrides=None, steady_turn: bool = True) -> dict:
     """Both cars through the lane change, the step steers and (``steady_turn``) the ISO 4138
     r40 steady turn; metrics per run."""
-    from vehicle.scenario import find_scenario, load_scenario
-    from vehicle.simulate import Simulation, make_car
-
     if front == EQUIVALENT and rear == EQUIVALENT:
         raise ValueError("linkage-compare needs a linkage on at least one axle")
     sc = load_scenario(find_scenario(LANE_CHANGE))
@@ -136,8 +137,6 @@ def planar_variants(rcs, comp) -> dict:
 def _planar_fits(result, car, variants) -> dict:
     """NRMSE of each planar variant driven by ``result``'s steer and speed, against
     ``result``."""
-    from vehicle.correlation import planar_counterpart
-
     fits = {}
     for label, kw in variants.items():
         pl = planar_counterpart(result, car.params, car.tyre, **kw)
@@ -149,12 +148,6 @@ def _planar_fits(result, car, variants) -> dict:
 def steady_turn_pair(preset: str, cars: dict, lcar, variants: dict) -> dict:
     """ISO 4138 r40 (left) for both cars; the planar models driven by the linkage car's
     steer and speed, binned by its lateral acceleration."""
-    from vehicle.correlation import planar_counterpart
-    from vehicle.manoeuvres import iso4138
-    from vehicle.scenario import load_scenario
-
-    from vehicle.simulate import Simulation, make_car
-
     sc = load_scenario(STEADY_TURN)
     out, results = {}, {}
     for k, ov in cars.items():
@@ -221,9 +214,6 @@ def roll_centre_migration(params, tyre, axle: int = 0, max_deg: float = 4.0,
                           points: int = 17) -> dict:
     """Kinematic roll centre of the installed linkage of ``axle`` against body roll (K&C
     rig)."""
-    from vehicle.linkage import kc
-    from vehicle.linkage.car import axle_setup
-
     s = axle_setup(params, tyre, axle)
     rig = kc.KCRig(s.hp, params, tyre, s.spring)
     design = kc.design_point(rig)
