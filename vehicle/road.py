@@ -26,10 +26,11 @@ compiled MjModel (vehicle.contact), so MuJoCo's heightfield is the road the tyre
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from vehicle.heightfield import HeightfieldPatch
 from vehicle.roughness import HEIGHTFIELD_TOLERANCE, Roughness
 from vehicle.roughness import from_dict as _roughness_from_dict
 from vehicle.roughness import SPECTRAL_SPACING
@@ -222,41 +223,6 @@ def _check_roughness_size(r: Roughness) -> None:
         raise RoadError(f"road.roughness: period = {r.effective_period:g} m at n_max = "
                         f"{r.n_max:g} cycles/m gives {harmonics:.3g} harmonics, over the cap "
                         f"of {MAX_HARMONICS:.3g}: shorten the period or lower n_max")
-
-
-@dataclass
-class HeightfieldPatch:
-    """A MuJoCo heightfield covering one feature. ``heights[row, col]``: rows along y.
-
-    The patch spans x in [x0, x0 + 2 rx], y in [y0, y0 + 2 ry]; MuJoCo's hfield geom sits at
-    its centre with size (rx, ry, elevation range, base).
-    """
-
-    x0: float
-    y0: float
-    rx: float
-    ry: float
-    heights: np.ndarray = field(repr=False)
-
-    @property
-    def nrow(self) -> int:
-        return self.heights.shape[0]
-
-    @property
-    def ncol(self) -> int:
-        return self.heights.shape[1]
-
-    @property
-    def z_min(self) -> float:
-        return float(self.heights.min())
-
-    @property
-    def z_range(self) -> float:
-        return max(float(self.heights.max() - self.heights.min()), 1e-6)
-
-    def normalized(self) -> np.ndarray:
-        """Row-major elevation in [0, 1], first row at -y (as in MjModel.hfield_data)."""
-        return ((self.heights - self.z_min) / self.z_range).ravel()
 
 
 def _grid_for(feature: Feature, width: float, nx: int, ny: int):

@@ -104,6 +104,8 @@ import numpy as np
 from scipy import fft as sfft
 from scipy import special
 
+from vehicle.heightfield import HeightfieldPatch
+
 N0 = 0.1  # cycles/m, ISO 8608 reference spatial frequency
 #: ISO 8608 Table 1: Gd(n0) per class, geometric mean of the class limits [m^3]
 ISO8608_GD0: dict[str, float] = {c: 16e-6 * 4.0 ** k for k, c in enumerate("ABCDEFGH")}
@@ -447,11 +449,9 @@ class Roughness:
         return n, float(self.x_start), per * self.spacing
 
     def patches(self) -> list:
-        """The heightfield tiles (vehicle.road.HeightfieldPatch), in x order; tile k spans
-        [x_start + k L, x_start + (k + 1) L] (the last one may be shorter) and shares its
-        end nodes with its neighbours."""
-        from vehicle.road import HeightfieldPatch
-
+        """The heightfield tiles (vehicle.heightfield.HeightfieldPatch), in x order; tile k
+        spans [x_start + k L, x_start + (k + 1) L] (the last one may be shorter) and shares
+        its end nodes with its neighbours."""
         m, per, n = self._tiling
         x, z = self._nodes(m)
         wl, wr = self.lateral_weights(self.rows)
