@@ -698,7 +698,7 @@ def _build(raw: dict, source_path: Path | None, origins: dict | None = None,
         if not tyre_file.is_absolute():
             base = source_path.parent if source_path else paths.presets_dir()
             tyre_file = (base / tyre_file).resolve()
-        from vehicle.tyres.checks import check_tir_file  # reads the .tir (numpy)
+        from vehicle.tyres.magic_formula import check_tir_file  # the MF kernels (numba)
 
         try:
             check_tir_file(tyre_file)

@@ -20,13 +20,10 @@ Two layers (both raise :class:`vehicle.tyres.tir.TirError` with the file and lin
 """
 from __future__ import annotations
 
-import functools
 import math
-import os
 import re
-from pathlib import Path
 
-from vehicle.tyres.tir import TirError, TirFile, read_tir
+from vehicle.tyres.tir import TirError, TirFile
 
 #: Upper bound on |value| of any Magic Formula coefficient (module docstring).
 MAX_COEFFICIENT = 1e5
@@ -134,23 +131,4 @@ def check_tyre(tyre, kernel) -> None:
     check_forces(tyre, kernel)
 
 
-@functools.lru_cache(maxsize=64)
-def _checked(path: str, mtime_ns: int, size: int) -> None:
-    from vehicle.tyres.magic_formula import MagicFormulaTyre
-
-    MagicFormulaTyre(read_tir(path))
-
-
-def check_tir_file(path) -> None:
-    """Read ``path`` as a Magic Formula tyre and check it (cached per file version); raises
-    TirError (an InputError) naming the file and the key."""
-    path = Path(path)
-    try:
-        st = os.stat(path)
-    except OSError as exc:
-        raise TirError(f"{path}: cannot read tyre property file ({exc.strerror})") from None
-    _checked(str(path), st.st_mtime_ns, st.st_size)
-
-
-__all__ = ["check_coefficients", "check_forces", "check_tyre", "check_tir_file", "KEY_RULES",
-           "MAX_COEFFICIENT"]
+__all__ = ["check_coefficients", "check_forces", "check_tyre", "KEY_RULES", "MAX_COEFFICIENT"]

@@ -69,10 +69,13 @@ Lengths are floored at :data:`SIGMA_MIN`; Fz is clipped into the load range as a
 """
 from __future__ import annotations
 
+import functools
 import math
+import os
 import time
 import types
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -86,6 +89,7 @@ __all__ = [
     "MagicFormulaTyre", "mf_forces", "mf_relaxation", "mf_coefficients", "benchmark_kernel",
     "PARAM_NAMES", "N_PARAMS", "REQUIRED", "OPTIONAL_ZERO", "SCALING_DEFAULTS",
     "ISO_TO_ISO_W", "DEFAULT_VERTICAL_DAMPING", "DEFAULT_RELAXATION", "python_kernels",
+    "check_tir_file",
 ]
 
 # ---------------------------------------------------------------------------------------
@@ -556,7 +560,7 @@ def benchmark_kernel(tyre: "MagicFormulaTyre | None" = None, n: int = 100_000,
     """
     if tyre is None:
         from vehicle.presets import __file__ as presets_init
-        from pathlib import Path
+
         tyre = MagicFormulaTyre(Path(presets_init).with_name("sedan.tir"))
     p = tyre.params_for(1)
     _bench_loop(p, 10)
@@ -815,3 +819,22 @@ class MagicFormulaTyre(Tyre):
             omitted="Mx (overturning moment), turn slip, parking torque",
         )
         return d
+
+
+# ---------------------------------------------------------------------------------------
+# A .tir file read and checked as a Magic Formula tyre (vehicle.params, at load)
+# ---------------------------------------------------------------------------------------
+@functools.lru_cache(maxsize=64)
+def _checked(path: str, mtime_ns: int, size: int) -> None:
+    MagicFormulaTyre(read_tir(path))
+
+
+def check_tir_file(path) -> None:
+    """Read ``path`` as a Magic Formula tyre and check it (cached per file version); raises
+    TirError (an InputError) naming the file and the key."""
+    path = Path(path)
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        raise TirError(f"{path}: cannot read tyre property file ({exc.strerror})") from None
+    _checked(str(path), st.st_mtime_ns, st.st_size)
