@@ -42,6 +42,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
+from vehicle.conventions import GRAVITY
+
 #: ISO 2631-1:1997 Annex A parameters (Hz, -). ``None``: section absent.
 PARAMETERS = {
     "k": dict(f1=0.4, f2=100.0, f3=12.5, f4=12.5, Q4=0.63, f5=2.37, Q5=0.91, f6=3.35, Q6=0.91),
@@ -221,8 +223,6 @@ def point_kinematics(t, pos, quat, linvel, angvel_body, r_body) -> dict:
     body-fixed accelerometer at the point, R^T (a_p - g), g = (0, 0, -9.81) - so its z
     is about +9.81 at rest and a tilted body reads g sin(tilt) laterally.
     """
-    from vehicle.conventions import GRAVITY
-
     t = np.asarray(t, dtype=float)
     R = quat_to_mat(quat)
     r = np.asarray(r_body, dtype=float)

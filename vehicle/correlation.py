@@ -16,6 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
+from vehicle.analytic.planar import PlanarModel, simulate_cases
+from vehicle.names import STEER_JOINT, full
+from vehicle.results import write_json
+from vehicle.scenario import load_scenario
+from vehicle.tyres import make_tyre
+
 
 @dataclass(frozen=True)
 class ChannelMetrics:
@@ -88,8 +94,6 @@ def actual_steer(result, simulation=None) -> tuple[np.ndarray, str]:
     if simulation is not None and qpos is not None and len(qpos) == len(ch["time"]):
         import mujoco
 
-        from vehicle.names import STEER_JOINT, full
-
         m = simulation.model
         car = simulation.cars[int(result.meta.get("car_index", 0))].name
         ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, full(car, c, STEER_JOINT))
@@ -110,8 +114,6 @@ def planar_counterpart(mujoco_result, params, tyre, load_transfer: str = "roll_s
     prescribed speed (the book's v_cog input). The model is ``configuration`` of
     vehicle.analytic.planar.CONFIGURATIONS, or else built from ``load_transfer``,
     ``roll_centres``, ``compliance_steer`` and ``options`` (PlanarModel's keywords)."""
-    from vehicle.analytic.planar import PlanarModel, simulate_cases
-
     t = mujoco_result["time"]
     t0 = t[0]
     t_end = round((t[-1] - t0) / dt) * dt
@@ -147,10 +149,6 @@ def cross_check(scenario, out=None, overrides=None, changes=None) -> dict:
     ``changes`` are scenario keys to change (Scenario.with_changes, e.g.
     ``{"driver.speed_kmh": 100}``). Returns the correlation dict; its "configuration" names
     the one the targets are checked on."""
-    from vehicle.analytic.planar import PlanarModel
-    from vehicle.scenario import load_scenario
-    from vehicle.tyres import make_tyre
-
     sc = load_scenario(scenario) if not hasattr(scenario, "run") else scenario
     if changes:
         sc = sc.with_changes(**changes)
@@ -207,8 +205,6 @@ def write_report(report: dict, mj: dict, planar: dict, out) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from vehicle.results import write_json
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -32,10 +32,13 @@ from vehicle.analytic.planar_equations import (
     WHEEL_QUANTITIES, W_AXLE, W_BSPLIT, W_CALPHA, W_CAX, W_CAY, W_CKAPPA, W_CX, W_CY, W_DSPLIT,
     W_FZ0, W_IW, W_KFY, W_KMZ, W_KZ, W_R0, W_SIDX, W_SIGA, W_SIGK, W_X, W_Y, tyre_forces,
     tyre_relaxation, _integrate, _integrate_python)
+from vehicle.contact import carcass_damping
 from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, GRAVITY
 from vehicle.derived import (UPRIGHT_INERTIA, WHEEL_TRANSVERSE_INERTIA, Derived, derive,
                              drive_split)
 from vehicle.params import VehicleParams
+from vehicle.results import channel
+from vehicle.tyres import make_tyre
 from vehicle.tyres.base import Tyre
 from vehicle.tyres.fiala import fiala_forces, linear_forces
 from vehicle.tyres.magic_formula import mf_forces
@@ -124,8 +127,6 @@ class PlanarModel:
                  derived: Derived | None = None,
                  roll_centres: tuple[float, float] = (0.0, 0.0),
                  compliance_steer: tuple = ((0.0, 0.0), (0.0, 0.0))):
-        from vehicle.tyres import make_tyre
-
         self.load_transfer = _choice("load_transfer", load_transfer,
                                      ("roll_stiffness", "geometric"))
         self.roll_stiffness = _choice("roll_stiffness", roll_stiffness,
@@ -304,8 +305,6 @@ class PlanarModel:
 
     # -- tables for the kernel --------------------------------------------------------------
     def _wheel_table(self) -> np.ndarray:
-        from vehicle.contact import carcass_damping
-
         p, d, tyre = self.params, self.derived, self.tyre
         ds = drive_split(p)
         bf = p["brakes.front_fraction"]
@@ -447,8 +446,6 @@ class PlanarResult:
     meta: dict = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> np.ndarray:
-        from vehicle.results import channel
-
         return channel(self.channels, name)
 
     @property
