@@ -170,7 +170,10 @@ def test_the_documented_csv_steer_table_works(tmp_path):
     linearly between them and held after the last."""
     from vehicle import drivers
 
-    assert drivers.Path is pathlib.Path and issubclass(drivers.Polyline, drivers.ReferencePath)
+    from vehicle.drivers import profiles
+
+    assert profiles.Path is pathlib.Path and issubclass(drivers.Polyline, drivers.ReferencePath)
+    assert "Path" not in drivers.__all__
     (tmp_path / "steer.csv").write_text("time,value\n0.0,0.0\n1.0,0.02\n2.0,-0.01\n")
     p = tmp_path / "s.toml"
     p.write_text("[scenario]\nname='t'\nduration=3.0\n[initial]\nspeed_kmh=40\n[driver]\n"
