@@ -43,7 +43,9 @@ import math
 from dataclasses import asdict, dataclass
 
 from vehicle.conventions import GRAVITY, kmh
+from vehicle.names import LINKAGE_TYPES
 from vehicle.params import VehicleParams
+from vehicle.tyres import make_tyre
 
 # How the MuJoCo car lays out each corner's unsprung mass (vehicle/build.py applies these;
 # the derived inertias below use them): an upright carrying this fraction of the corner mass
@@ -160,8 +162,6 @@ def roll_gradients(params: VehicleParams, front: AxleDerived, rear: AxleDerived,
 
     ``front``, ``rear`` the axles' derived numbers (roll stiffnesses, wheel-centre heights,
     static tyre deflections), ``tyre_radius`` R0 [m]."""
-    from vehicle.names import LINKAGE_TYPES
-
     g = GRAVITY
     ms, h = params.sprung_mass, params.cg_height
     k_susp = front.roll_stiffness + rear.roll_stiffness
@@ -241,8 +241,6 @@ def _once_per_parameter_set(fn):
 @_once_per_parameter_set
 def derive(params: VehicleParams, tyre=None) -> Derived:
     """All derived quantities of a car. ``tyre`` defaults to the car's own tyre model."""
-    from vehicle.tyres import make_tyre
-
     tyre = make_tyre(params) if tyre is None else tyre
     g = GRAVITY
     ms = params.sprung_mass

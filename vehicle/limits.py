@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import os
 
+from vehicle.tyres import make_tyre
 from vehicle.userio import InputError
 
 STEPS_PER_PERIOD = 10_000
@@ -64,8 +65,6 @@ def fastest_mode_hz(params, tyre=None) -> float:
     """The highest natural frequency of the car's corners [Hz]: sqrt((k_spring + k_tyre +
     k_stop) / m_unsprung) / 2 pi over both axles (the wheel hop with the bump stop engaged)."""
     if tyre is None:
-        from vehicle.tyres import make_tyre
-
         tyre = make_tyre(params)
     kt = float(tyre.vertical_stiffness)
     f = 0.0

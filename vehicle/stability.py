@@ -57,6 +57,7 @@ import numpy as np
 from vehicle.contact import (H_WP, NWP, WP_CALPHA, WP_CKAPPA, WP_CLOW, WP_CX, WP_CY, WP_R0,
                              WP_SIGA, WP_SIGK, WP_TRANSIENT, WP_VLOW, low_speed_damping_for)
 from vehicle.conventions import GRAVITY, kmh
+from vehicle.derived import derive
 
 MAX_SPEED = 100.0          # m/s: the speed range of the tyre-state modes (360 km/h)
 MAX_TIMESTEP = 0.01        # s: the largest timestep a Simulation accepts
@@ -328,8 +329,6 @@ def _euler_limit(A_of_h) -> float:
 def tyre_state_modes(sim) -> list[Mode]:
     """The three tyre-state modes of each wheel (module docstring), from the pipeline's own
     numbers (stiffnesses and relaxation lengths at the static load)."""
-    from vehicle.derived import derive
-
     pipe = sim.pipeline
     m = sim.model
     M = np.zeros((m.nv, m.nv))
