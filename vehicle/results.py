@@ -2,6 +2,10 @@
 replay, and their files (CSV with units in the header, NPZ, JSON metadata).
 
 Channel definitions (signs: vehicle.conventions):
+* ``time`` [s]: the simulation time of each sample (every output interval).
+* ``drive_command``, ``brake_command`` [N m]: the driver's total drive and brake torque
+  demands as asked (vehicle.drivers); what each wheel receives is in its per-corner
+  drive and brake torque channels (below).
 * ``x, y, z``: sprung-CG position in earth axes [m]; ``heave`` = z minus its design value.
 * ``yaw, pitch, roll`` [rad]: ISO z-y-x Euler angles of the body (yaw unwrapped).
 * ``vx, vy`` [m/s], ``ax, ay`` [m/s^2]: velocity and acceleration of the *total* CG (all

@@ -49,7 +49,7 @@ def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=Non
         exc.args = (f"{exc}; that run and diverged.json are in {out}",)
         raise
     wall = time.perf_counter() - t0
-    summ = metrics.summary(result)
+    summ = metrics.summary(result, sc)
     summ["scenario"] = sc.name
     summ["wall_time_s"] = wall
     if sc.metrics_not_computed:
