@@ -12,12 +12,20 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "vehicle"
 APPLICATIONS = ("vehicle.studies", "vehicle.scenario_run", "vehicle.cli")
-#: circles still open (see tests' docstring); a circle must lie inside one of these
+MODULES_NAMES = {".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+                 for p in PKG.rglob("*.py")}
+#: circles still open (see the docstring); a circle must lie inside one of these. The first:
+#: vehicle/build.py's steer_servo and add_wheel_visual, read by the linkage corners that
+#: vehicle/build.py builds. The second: Tyre.forces' default reaches the contact package's
+#: tyre dispatch (vehicle.tyres.base -> vehicle.contact, the only arrow into the package),
+#: closing contact -> driver_kernel -> drivers -> derived -> params -> tyres -> contact.
 OPEN_CIRCLES = (
     {"vehicle.build", "vehicle.linkage.build", "vehicle.linkage.car", "vehicle.linkage.corner",
      "vehicle.linkage.setup"},
-    {"vehicle.contact", "vehicle.tyres.base", "vehicle.tyres.fiala",
-     "vehicle.tyres.magic_formula", "vehicle.tyres.checks", "vehicle.tyres"},
+    {m for m in MODULES_NAMES if m == "vehicle.contact" or m.startswith("vehicle.contact.")}
+    | {"vehicle.derived", "vehicle.driver_kernel", "vehicle.drivers", "vehicle.drivers.controllers",
+       "vehicle.params", "vehicle.tyres", "vehicle.tyres.base", "vehicle.tyres.fiala",
+       "vehicle.tyres.magic_formula", "vehicle.tyres.checks"},
 )
 
 

@@ -781,9 +781,11 @@ def tomllib_load(path: Path) -> dict:
 
 # ---------------------------------------------------------------------------------- API --
 #: the modules a user programs against, in the order a newcomer meets them
-API_MODULES = ("vehicle.simulate", "vehicle.results", "vehicle.scenario", "vehicle.drivers",
+API_MODULES = ("vehicle.simulate", "vehicle.results", "vehicle.scenario",
+               "vehicle.scenario_run", "vehicle.drivers",
                "vehicle.road", "vehicle.roughness", "vehicle.params", "vehicle.derived",
-               "vehicle.tyres", "vehicle.tyres.base", "vehicle.metrics", "vehicle.manoeuvres",
+               "vehicle.tyres", "vehicle.tyres.base", "vehicle.signals", "vehicle.metrics",
+               "vehicle.manoeuvres",
                "vehicle.sweep", "vehicle.correlation", "vehicle.analytic.bicycle",
                "vehicle.analytic.planar", "vehicle.analytic.ride", "vehicle.comfort",
                "vehicle.render.video")
