@@ -25,6 +25,7 @@ compiled MjModel (vehicle.contact), so MuJoCo's heightfield is the road the tyre
 """
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass, replace
 
@@ -365,8 +366,6 @@ def patches(road: Road) -> list[HeightfieldPatch]:
 def from_dict(d: dict, where: str = "road") -> Road:
     """A road from a scenario's ``[road]`` table (``features`` a list of tables); errors are
     RoadError starting with ``where`` and naming the key (``road.features[1].height``)."""
-    import difflib
-
     if not isinstance(d, dict):
         raise RoadError(f"{where}: [road] must be a table")
     d = dict(d)

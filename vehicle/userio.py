@@ -23,12 +23,14 @@ Every message names a token (a path, an option, a key), never text read from a f
 from __future__ import annotations
 
 import contextlib
+import copy
 import math
 import os
 import shutil
 import stat
 import tempfile
 import threading
+import tomllib
 from pathlib import Path
 
 #: The largest input file read [bytes]. A vehicle file is ~5 kB, a .tir ~20 kB, a measured
@@ -122,9 +124,6 @@ def read_toml(path, what: str = "TOML file", error=InputError) -> tuple[dict, st
     """(parsed table, text) of a TOML file; a syntax error is ``error`` with file and line
     (tomllib's message gives the line and column, not the text). Parsed files are cached
     per (path, modification time, size); the caller gets its own copy."""
-    import copy
-    import tomllib
-
     try:
         st = os.stat(path)
         key = (str(Path(path).absolute()), st.st_mtime_ns, st.st_size, st.st_ino)
