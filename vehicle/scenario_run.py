@@ -16,6 +16,8 @@ from pathlib import Path
 
 from vehicle import metrics
 from vehicle import overrides as ovl
+from vehicle.figure_units import units_of
+from vehicle.progress import log
 from vehicle.results import write_json
 from vehicle.scenario import Scenario, load_scenario
 from vehicle.simulate import SimulationDiverged
@@ -41,6 +43,8 @@ def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=Non
         sc = sc.with_overrides(ovs)
     out = check_output_dir(out)
     t0 = time.perf_counter()
+    log().debug(f"{sc.name}: {sc.duration:g} s at timestep {sc.timestep:g} s, output every "
+                f"{sc.output_interval:g} s; overrides: {[o.path for o in ovs] or 'none'}")
     try:
         result = sc.run()
     except SimulationDiverged as exc:  # the run up to its last plausible sample, complete
@@ -54,13 +58,23 @@ def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=Non
     summ["wall_time_s"] = wall
     if sc.metrics_not_computed:
         summ["metrics_not_computed"] = dict(sc.metrics_not_computed)
+    summ["units"] = units_of(summ)   # every figure's unit (vehicle.figure_units)
     with output_folder(out, markers=("summary.json",)) as tmp:
         result.save(tmp)
         write_json(tmp / "summary.json", summ)
     if not quiet:
-        print(f"{sc.name}: {result.meta['duration']:.2f} s simulated in {wall:.2f} s "
-              f"(x{result.meta['realtime_factor']:.0f} real time in the loop) -> {out}")
+        log().info(run_line(sc.name, result.meta, time.perf_counter() - t0, out))
     return result, summ
 
 
-__all__ = ["run_scenario"]
+def run_line(name: str, meta: dict, total_s: float, out) -> str:
+    """The one-line run summary, each time figure saying what it measures: the stepping
+    loop's wall time and its real-time factor (simulated time over loop time; the model
+    build, the first-call compilation, metrics and files excluded) and the whole command's
+    wall time."""
+    return (f"{name}: {meta['duration']:.2f} s simulated; stepping loop {meta['wall_time_s']:.2f}"
+            f" s wall = {meta['realtime_factor']:.0f}x real time; {total_s:.2f} s wall in all "
+            f"(build, run, metrics, files) -> {out}")
+
+
+__all__ = ["run_scenario", "run_line"]
