@@ -58,6 +58,10 @@ def test_set_up_equals_the_rigs_figures(installed, name):
     assert mr == pytest.approx(dp["motion_ratio"], rel=1e-8)
     assert slope == pytest.approx(dp["motion_ratio_slope"], rel=1e-3, abs=1e-5)
     assert dp["coil_rate"] == s.spring.coil_rate
+    # what the post-run channels read (vehicle.post_channels): the same figures on the car
+    assert s.motion_ratio == pytest.approx(dp["motion_ratio"], rel=1e-8)
+    assert s.motion_ratio_slope == pytest.approx(dp["motion_ratio_slope"], rel=1e-3, abs=1e-5)
+    assert s.spring_force == pytest.approx(dp["spring_force"], rel=1e-9)
 
 
 @pytest.mark.parametrize("name", AXLES)

@@ -71,9 +71,8 @@ def corner_rates(params, tyre) -> CornerRates:
             from vehicle.linkage.car import axle_setup
 
             setup = axle_setup(params, tyre, a)
-            dp = setup.design
-            rows.append((dp["spring_force"], setup.spring.coil_rate, setup.spring.damping,
-                         dp["motion_ratio"], dp["motion_ratio_slope"], ax.anti_roll_bar_rate))
+            rows.append((setup.spring_force, setup.spring.coil_rate, setup.spring.damping,
+                         setup.motion_ratio, setup.motion_ratio_slope, ax.anti_roll_bar_rate))
         else:
             rows.append(((d.front, d.rear)[a].sprung_corner_load, ax.spring_rate, ax.damping,
                          1.0, 0.0, ax.anti_roll_bar_rate))

@@ -56,9 +56,9 @@ from vehicle.linkage.build import (LINKAGE_SOLIMP, TRAVEL_JOINT, SpringSetup, Wh
                                    add_corner, corner_site_position)
 from vehicle.linkage.corner import Corner
 from vehicle.linkage.hardpoints import Hardpoints, load_hardpoints
-from vehicle.linkage.setup import (STEER_MAP_ORDER, axle_index, check_match, spring_setup,
-                                   steer_map, steer_per_tie_rod, travel_joint_rate,
-                                   wheel_setup)
+from vehicle.linkage.setup import (STEER_MAP_ORDER, axle_index, check_match,
+                                   design_motion_ratio, spring_setup, steer_map,
+                                   steer_per_tie_rod, travel_joint_rate, wheel_setup)
 
 MASS_KEYS = ("lower_arm", "upper_arm", "strut")
 
@@ -78,6 +78,9 @@ class LinkageAxle:
     steer_per_tie_rod: float        # rad/m at design (left wheel)
     linkage_weight_at_pad: float    # N, the linkage's own weight seen at the tyre
     spring_pad_load: float          # N, the spring's share at the tyre at design
+    motion_ratio: float             # -dL_spring/ds at design
+    motion_ratio_slope: float       # d(motion ratio)/ds at design [1/m]
+    spring_force: float             # N, the coil's force at design (compression positive)
 
 
 def _key(params, tyre, axle: int) -> str:
@@ -118,6 +121,7 @@ def _axle_setup(params, tyre, axle: int) -> LinkageAxle:
     d = derive(params, tyre)
     load = (d.front, d.rear)[axle].static_corner_load - w_pad
     spring = spring_setup(hp, params, load=load, corner=left)
+    mr, slope = design_motion_ratio(hp, corner=left)
     if axle == 0:
         coefs, table, err = steer_map((left, Corner(hp, -1, wheel)),
                                             params["steering.max_road_wheel_angle"])
@@ -127,7 +131,9 @@ def _axle_setup(params, tyre, axle: int) -> LinkageAxle:
                        travel_rate=float(travel_joint_rate(left)), steer_map=coefs,
                        steer_table=table, steer_map_error=err,
                        steer_per_tie_rod=float(steer_per_tie_rod(left)),
-                       linkage_weight_at_pad=float(w_pad), spring_pad_load=float(load))
+                       linkage_weight_at_pad=float(w_pad), spring_pad_load=float(load),
+                       motion_ratio=float(mr), motion_ratio_slope=float(slope),
+                       spring_force=float(load / mr))
 
 
 def corner_site(params, axle: int = 0) -> list[float]:
