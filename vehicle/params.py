@@ -123,6 +123,9 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "track_rear": (float, REQUIRED, pos(4.0, 0.3), "m"),
         "body_length": (float, 4.5, pos(30.0, 0.5), "m, for visuals and cone strikes"),
         "body_width": (float, 1.8, pos(5.0, 0.3), "m, for visuals and lane widths"),
+        "body_mesh": (str, "", "any", "OBJ or STL file drawn as the body in videos (vehicle "
+                      "axes, scaled to body_length x body_width), relative to the vehicle "
+                      "file; empty: a body made from the dimensions (vehicle.render.carbody)"),
     },
     "body": {
         "torsional_stiffness": (float, 0.0, nonneg(1e9),
@@ -705,9 +708,25 @@ def _build(raw: dict, source_path: Path | None, origins: dict | None = None,
         except InputError as exc:
             raise ParameterError(f"{where('tyre', 'file')}: tyre.file = "
                                  f"{token(raw['tyre']['file'], 60)}: {exc}") from None
+    _resolve_body_mesh(raw, source_path, where)
     return VehicleParams(name=raw["meta"]["name"], raw=raw, source_path=source_path,
                          front=axles[0], rear=axles[1], tyre_model=raw["tyre"]["model"],
                          tyre_file=tyre_file)
+
+
+def _resolve_body_mesh(raw: dict, source_path: Path | None, where) -> None:
+    """geometry.body_mesh made absolute (relative to the vehicle file), so that a result's
+    metadata names a file a later process can open; checked to exist."""
+    given = raw["geometry"].get("body_mesh", "")
+    if not given:
+        return
+    path = Path(given)
+    if not path.is_absolute():
+        path = ((source_path.parent if source_path else paths.presets_dir()) / path).resolve()
+    if not path.is_file() or path.suffix.lower() not in (".obj", ".stl"):
+        raise ParameterError(f"{where('geometry', 'body_mesh')}: geometry.body_mesh = "
+                             f"{token(given, 60)}: no .obj or .stl file there ({path})")
+    raw["geometry"]["body_mesh"] = str(path)
 
 
 # --------------------------------------------------------------------------------------------
