@@ -56,7 +56,8 @@ import numpy as np
 
 from vehicle.contact import (H_WP, NWP, WP_CALPHA, WP_CKAPPA, WP_CLOW, WP_CX, WP_CY, WP_R0,
                              WP_SIGA, WP_SIGK, WP_TRANSIENT, WP_VLOW, low_speed_damping_for)
-from vehicle.conventions import GRAVITY
+from vehicle.conventions import GRAVITY, kmh
+from vehicle.derived import derive
 from vehicle.formulas import effective_rolling_radius
 
 MAX_SPEED = 100.0          # m/s: the speed range of the tyre-state modes (360 km/h)
@@ -119,7 +120,7 @@ class Stability:
             step = (f"largest stable timestep {lim.timestep_limit * 1000:.3g} ms "
                     f"({lim.kind} mode '{lim.label}', {lim.frequency_hz:.1f} Hz)")
         floor = max((m.speed_floor for m in self.modes), default=0.0)
-        slow = (f"; the steady slips need at least {floor * 3.6:.1f} km/h at this timestep"
+        slow = (f"; the steady slips need at least {kmh(floor):.1f} km/h at this timestep"
                 if floor > 0 else "")
         return (f"highest natural frequency {h.frequency_hz:.1f} Hz ({h.kind} mode "
                 f"'{h.label}'); {step}{slow}; integrator {self.integrator}")
@@ -329,8 +330,6 @@ def _euler_limit(A_of_h) -> float:
 def tyre_state_modes(sim) -> list[Mode]:
     """The three tyre-state modes of each wheel (module docstring), from the pipeline's own
     numbers (stiffnesses and relaxation lengths at the static load)."""
-    from vehicle.derived import derive
-
     pipe = sim.pipeline
     m = sim.model
     M = np.zeros((m.nv, m.nv))
@@ -422,9 +421,3 @@ def analyse(sim) -> Stability:
         raise NotImplementedError(f"stability analysis for the {integ} integrator")
     return Stability(modes=modes, integrator=integ)
 
-
-def for_params(params, tyre=None, timestep: float = 0.001) -> Stability:
-    """:func:`analyse` of a Simulation of one car with these parameters (vehicle info)."""
-    from vehicle.simulate import Simulation, make_car
-
-    return analyse(Simulation(make_car(params, tyre=tyre), timestep=timestep))

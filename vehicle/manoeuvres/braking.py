@@ -31,15 +31,15 @@ import math
 
 import numpy as np
 
-from vehicle import metrics as m
-from vehicle.conventions import CORNERS, GRAVITY
+from vehicle import signals as m
+from vehicle.conventions import CORNERS, GRAVITY, kmh
+from vehicle.derived import derive
 from vehicle.formulas import effective_rolling_radius
+from vehicle.manoeuvres import params_of
+from vehicle.tyres import make_tyre
 
 
 def _static(params, tyre=None):
-    from vehicle.derived import derive
-    from vehicle.tyres import make_tyre
-
     tyre = make_tyre(params) if tyre is None else tyre
     d = derive(params, tyre)
     mu = min(tyre.peak_friction(d.front.static_corner_load)[0],
@@ -84,8 +84,6 @@ def evaluate(result, scenario=None, lock_slip: float = -0.5, params=None, tyre=N
     if params is None:
         if scenario is None:
             raise ValueError("braking.evaluate needs params or a scenario")
-        from vehicle.manoeuvres import params_of
-
         params = params_of(scenario, result)
     t, x, y, v = result["time"], result["x"], result["y"], result["speed"]
     brake = result["brake_command"]
@@ -102,7 +100,7 @@ def evaluate(result, scenario=None, lock_slip: float = -0.5, params=None, tyre=N
     b_final = float(np.max(brake))
     t_build = m.crossing_time(t, brake, b_final, start=t0, rising=True) - t0
     fully = (v <= 0.8 * v0) & (v >= 0.1 * v0) & (t > t0)
-    out = {"brake_onset_s": t0, "initial_speed_kmh": 3.6 * v0,
+    out = {"brake_onset_s": t0, "initial_speed_kmh": kmh(v0),
            "stopping_distance_m": dist, "stopping_time_s": t_stop,
            "mean_deceleration": v0 / t_stop if t_stop > 0 else float("nan"),
            "mfdd": mfdd, "mfdd_g": mfdd / GRAVITY,

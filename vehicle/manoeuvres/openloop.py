@@ -17,21 +17,19 @@ import math
 
 import numpy as np
 
-from vehicle import metrics as m
-from vehicle.manoeuvres import steer_command
-from vehicle.conventions import GRAVITY
+from vehicle import signals as m
+from vehicle.conventions import GRAVITY, kmh
+from vehicle.manoeuvres import deg_per_g, params_of, steer_command
 
 
 def evaluate_steady_state(result, scenario=None, window: float = 1.0, wheelbase=None
                           ) -> dict:
     if wheelbase is None:
-        from vehicle.manoeuvres import params_of
-
         wheelbase = params_of(scenario, result).wheelbase
     t = result["time"]
     lo = t[-1] - window
     v, ay, r, d = (m.steady_value(t, result[c], lo) for c in ("vx", "ay", "yaw_rate", "steer"))
-    out = {"speed_kmh": 3.6 * v, "ay": ay, "ay_g": ay / GRAVITY,
+    out = {"speed_kmh": kmh(v), "ay": ay, "ay_g": ay / GRAVITY,
            "yaw_rate_deg_per_s": math.degrees(r), "steer_deg": math.degrees(d),
            "side_slip_deg": math.degrees(m.steady_value(t, result["side_slip"], lo)),
            "roll_deg": math.degrees(m.steady_value(t, result["roll"], lo)),
@@ -40,8 +38,6 @@ def evaluate_steady_state(result, scenario=None, window: float = 1.0, wheelbase=
         out["yaw_rate_gain_per_s"] = r / d
         out["ay_gain"] = ay / d
     if ay:
-        from vehicle.manoeuvres import deg_per_g
-
         out["understeer_estimate_deg_per_g"] = deg_per_g((d - wheelbase * r / v) / ay)
     return out
 

@@ -37,11 +37,19 @@ from pathlib import Path
 
 import numpy as np
 
-from vehicle.correlation import compare
+from vehicle.conventions import GRAVITY, kmh, mps
+from vehicle.correlation import compare, planar_counterpart
+from vehicle.drivers import Step, cruise
+from vehicle.linkage import kc
+from vehicle.linkage.car import axle_setup
+from vehicle.manoeuvres import iso4138
+from vehicle.progress import progress
+from vehicle.scenario import find_scenario, load_scenario
+from vehicle.simulate import Simulation, make_car
 
 CHANNELS = ("ay", "yaw_rate", "roll")
 STEP_AMPLITUDES = (0.02, 0.04, 0.06, 0.08)     # rad road-wheel, at 80 km/h
-STEP_SPEED = 80.0 / 3.6
+STEP_SPEED = mps(80.0)
 STEP_DURATION = 4.0
 LANE_CHANGE = "lane_change_seed_80kmh"
 STEADY_TURN = "iso4138_r40_left"
@@ -62,8 +70,6 @@ def layout_label(front: str, rear: str) -> str:
 
 
 def _step_run(sim, amplitude: float):
-    from vehicle.drivers import Step, cruise
-
     sim.reset(speeds=STEP_SPEED)
     return sim.run(STEP_DURATION, cruise(STEP_SPEED, Step(amplitude, t0=0.5, rate=0.4)), 0.005)
 
@@ -74,9 +80,6 @@ def run_pair(preset: str = "sedan", front: str = "double_wishbone", rear: str = 
     """Both cars through the lane change, the step steers and (``steady_turn``) the ISO 4138
     r40 steady turn; metrics per run. ``tick()`` is called after each run (progress)."""
     tick = tick or (lambda: None)
-    from vehicle.scenario import find_scenario, load_scenario
-    from vehicle.simulate import Simulation, make_car
-
     if front == EQUIVALENT and rear == EQUIVALENT:
         raise ValueError("linkage-compare needs a linkage on at least one axle")
     sc = load_scenario(find_scenario(LANE_CHANGE))
@@ -139,8 +142,6 @@ def planar_variants(rcs, comp) -> dict:
 def _planar_fits(result, car, variants) -> dict:
     """NRMSE of each planar variant driven by ``result``'s steer and speed, against
     ``result``."""
-    from vehicle.correlation import planar_counterpart
-
     fits = {}
     for label, kw in variants.items():
         pl = planar_counterpart(result, car.params, car.tyre, **kw)
@@ -152,12 +153,6 @@ def _planar_fits(result, car, variants) -> dict:
 def steady_turn_pair(preset: str, cars: dict, lcar, variants: dict, tick=None) -> dict:
     """ISO 4138 r40 (left) for both cars; the planar models driven by the linkage car's
     steer and speed, binned by its lateral acceleration."""
-    from vehicle.correlation import planar_counterpart
-    from vehicle.manoeuvres import iso4138
-    from vehicle.scenario import load_scenario
-
-    from vehicle.simulate import Simulation, make_car
-
     sc = load_scenario(STEADY_TURN)
     out, results = {}, {}
     for k, ov in cars.items():
@@ -226,27 +221,25 @@ def roll_centre_migration(params, tyre, axle: int = 0, max_deg: float = 4.0,
                           points: int = 17) -> dict:
     """Kinematic roll centre of the installed linkage of ``axle`` against body roll (K&C
     rig)."""
-    from vehicle.linkage import kc
-    from vehicle.linkage.car import axle_setup
-
     s = axle_setup(params, tyre, axle)
     rig = kc.KCRig(s.hp, params, tyre, s.spring)
+    design = kc.design_point(rig)
     c = kc.roll_curves(rig, math.radians(max_deg), points)
     return {"roll": c["roll"].tolist(), "height": c["roll_centre_height"].tolist(),
             "lateral": c["roll_centre_lateral"].tolist(),
             "camber_left": c["camber_left"].tolist(), "camber_right": c["camber_right"].tolist(),
-            "design_height": float(s.design["roll_centre_height"]), "hardpoints": s.hp.name,
+            "design_height": float(design["roll_centre_height"]), "hardpoints": s.hp.name,
             "travel_rate": s.travel_rate,
             "travel_unit": "rad/m" if s.hp.type == "double_wishbone" else "m/m",
             "steer_per_tie_rod": s.steer_per_tie_rod,
             "steer_map_error": s.steer_map_error,
             "coil_rate": s.spring.coil_rate, "upright_mass": s.hp.masses["upright"],
             "compliance": s.hp.compliance,
-            "compliance_toe_per_fy_tyre": float(s.design["compliance_toe_per_fy_tyre"]),
-            "compliance_understeer": float(s.design["compliance_understeer"]),
-            "compliance_steer_per_fy": float(s.design["compliance_steer_per_fy"]),
-            "compliance_steer_per_mz": float(s.design["compliance_steer_per_mz"]),
-            "pneumatic_trail": float(s.design["pneumatic_trail"])}
+            "compliance_toe_per_fy_tyre": float(design["compliance_toe_per_fy_tyre"]),
+            "compliance_understeer": float(design["compliance_understeer"]),
+            "compliance_steer_per_fy": float(design["compliance_steer_per_fy"]),
+            "compliance_steer_per_mz": float(design["compliance_steer_per_mz"]),
+            "pneumatic_trail": float(design["pneumatic_trail"])}
 
 
 def _rc_at(rc: dict, roll: float) -> tuple[float, float]:
@@ -331,7 +324,7 @@ def report_markdown(result: dict) -> str:
                      f"({links}): toe {rc['compliance_toe_per_fy_tyre'] * 1000 * dg:+.4f} deg "
                      "per kN of cornering force with the tyre's aligning moment (pneumatic "
                      f"trail {rc['pneumatic_trail'] * mm:.0f} mm), i.e. "
-                     f"{rc['compliance_understeer'] * 9.80665 * dg:+.3f} deg/g of compliance "
+                     f"{rc['compliance_understeer'] * GRAVITY * dg:+.3f} deg/g of compliance "
                      "understeer (vehicle.linkage.kc).")
     first = next(iter(rcs))
     lines += ["", "## NRMSE (normalised by the equivalent car's peak) and steady values", "",
@@ -389,7 +382,7 @@ def _diagnosis(result: dict) -> str:
                         for ay, d, h, _ in rows)
     yaw = " -> ".join(f"{100 * y:+.1f} %" for *_, y in rows)
     heights = ", ".join(f"{a} {rc['design_height'] * mm:.0f} mm" for a, rc in rcs.items())
-    budget = sum(rc["compliance_understeer"] for rc in rcs.values()) * 9.80665 * 180 / math.pi
+    budget = sum(rc["compliance_understeer"] for rc in rcs.values()) * GRAVITY * 180 / math.pi
     text = (f"Lateral acceleration and yaw rate agree closely in the lane change (NRMSE ay "
             f"{lc['ay']['nrmse']:.3f}, yaw rate {lc['yaw_rate']['nrmse']:.3f}): same tyres, "
             "steer, wheel rates and bars. Roll is where they part: the equivalent car's roll "
@@ -443,7 +436,7 @@ def _plots(res: dict, out: Path, tag: str) -> list[Path]:
         ax.set_ylabel(f"steady {ch} [{unit}]")
         ax.grid(True, alpha=0.3)
     axes[0].legend()
-    fig.suptitle(f"step steers at {STEP_SPEED * 3.6:.0f} km/h: equivalent car vs {res['label']}")
+    fig.suptitle(f"step steers at {kmh(STEP_SPEED):.0f} km/h: equivalent car vs {res['label']}")
     fig.tight_layout()
     paths = [out / f"steady_{tag}.png"]
     fig.savefig(paths[-1])
@@ -495,7 +488,6 @@ def write_report(out: str | Path, preset: str = "sedan", layouts=(("double_wishb
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     texts, data = [], {}
-    from vehicle.progress import progress
 
     # 2 cars x (lane change, the step steers, the steady turn) per layout
     bar = progress(len(layouts) * 2 * (1 + len(amplitudes) + bool(steady_turn)),
@@ -549,5 +541,5 @@ def main(args=None) -> int:
 __all__ = ["run_pair", "roll_centre_migration", "report_markdown", "write_report", "main",
            "add_arguments", "steady_turn_pair", "layout_overrides", "layout_tag"]
 
-if __name__ == "__main__":  # python -m vehicle.linkage.compare sedan --out DIR
+if __name__ == "__main__":  # python -m vehicle.studies.linkage_compare sedan --out DIR
     raise SystemExit(main())
