@@ -349,7 +349,7 @@ def test_linearised_driver_is_the_path_follower(sedan_tyre):
             v[7], v[2] = rng.normal(0, 0.05), rng.normal(0, 0.02)
         v[8] = rng.normal(0, 0.01)
         # what the follower observes at t: the sprung CG's position and heading, the whole
-        # car's velocity in the heading frame (vehicle.simulate._observations)
+        # car's velocity in the heading frame (vehicle.simulate.Simulation.observations)
         vy_cg = v[7] - float(np.sum(m.mu * zc)) / m_tot * v[2] \
             + float(np.sum(m.mu * m.x)) / m_tot * v[8]
         c, s_ = math.cos(q[8]), math.sin(q[8])

@@ -71,7 +71,7 @@ def record_sample(t, dbuf, mbuf, iw, fw):
     """The due sample of a compiled run (vehicle.contact.run), at the end of the step's kernel
     call, exactly where Simulation.run's Python loop records after ``mj_step1``: the record row
     (time; per car the command in force, CG position and velocity; the wheels' outputs; qpos,
-    qvel, act), then each car's observation (as Simulation._observations computes it) and its
+    qvel, act), then each car's observation (as Simulation.observations computes it) and its
     driver's command for the next sample (vehicle.driver_kernel.driver_command), written into
     the car's command row as the Python loop writes it. ``subtree_linvel`` must be current
     (the callback calls ``mj_subtreeVel`` before a due sample). A flagged implausible state
