@@ -1,8 +1,9 @@
 """The direction of the imports inside vehicle/ (read from the source, imports inside functions
 included): the library never imports its applications (vehicle.studies, the run-to-folder
 vehicle.scenario_run, the CLI), the car never imports the K&C rig that measures it, and no
-import circle exists beyond the two still open (the car builder and its linkage corners; the
-contact kernel and the tyre models), so that a new one fails here.
+import circle exists beyond the one still open inside the tyre package (Tyre.forces' default
+evaluates the compiled kernels through vehicle.tyres.dispatch, which holds the models' kernels),
+so that a new one fails here.
 """
 from __future__ import annotations
 
@@ -12,20 +13,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "vehicle"
 APPLICATIONS = ("vehicle.studies", "vehicle.scenario_run", "vehicle.cli")
-MODULES_NAMES = {".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
-                 for p in PKG.rglob("*.py")}
-#: circles still open (see the docstring); a circle must lie inside one of these. The first:
-#: vehicle/build.py's steer_servo and add_wheel_visual, read by the linkage corners that
-#: vehicle/build.py builds. The second: Tyre.forces' default reaches the contact package's
-#: tyre dispatch (vehicle.tyres.base -> vehicle.contact, the only arrow into the package),
-#: closing contact -> driver_kernel -> drivers -> derived -> params -> tyres -> contact.
+#: circles still open (see the docstring); a circle must lie inside one of these: the tyre
+#: package's base class, its dispatch and the two compiled models.
 OPEN_CIRCLES = (
-    {"vehicle.build", "vehicle.linkage.build", "vehicle.linkage.car", "vehicle.linkage.corner",
-     "vehicle.linkage.setup"},
-    {m for m in MODULES_NAMES if m == "vehicle.contact" or m.startswith("vehicle.contact.")}
-    | {"vehicle.derived", "vehicle.driver_kernel", "vehicle.drivers", "vehicle.drivers.controllers",
-       "vehicle.params", "vehicle.tyres", "vehicle.tyres.base", "vehicle.tyres.fiala",
-       "vehicle.tyres.magic_formula", "vehicle.tyres.checks"},
+    {"vehicle.tyres.base", "vehicle.tyres.dispatch", "vehicle.tyres.fiala",
+     "vehicle.tyres.magic_formula"},
 )
 
 

@@ -71,8 +71,9 @@ def test_cli_tyre_json_closed_form(capsys):
     fz0, kxk, kya = readme_numbers()[MF61]
     assert main(["tyre", str(MF61), "--fz", str(fz0), "--stiffness", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
-    assert res["cornering_stiffness_N_per_rad"] == pytest.approx(abs(kya), rel=5e-3)
-    assert res["slip_stiffness_N"] == pytest.approx(kxk, rel=5e-3)
+    # signed, as MFeval gives them (Kya < 0: Fy ~ -C alpha in ISO-W)
+    assert res["Kya_N_per_rad"] == pytest.approx(kya, rel=5e-3)
+    assert res["Kxk_N"] == pytest.approx(kxk, rel=5e-3)
 
 
 def test_cli_tyre_curves_files(tmp_path):

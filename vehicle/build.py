@@ -50,12 +50,12 @@ from vehicle.derived import (UPRIGHT_INERTIA, UPRIGHT_MASS_FRACTION, WHEEL_TRANS
 from vehicle.params import VehicleParams
 from vehicle.road import HeightfieldPatch, Road, patches
 from vehicle.formulas import effective_rolling_radius
+from vehicle.build_parts import add_wheel_visual, steer_servo  # noqa: F401 (their home)
+from vehicle.tyres.base import Tyre
 
 BUMP_STOP_DAMPING = 1500.0    # N s/m in the travel-stop constraints
 STEER_RANGE_MARGIN = 1.5      # hinge range = margin * max road-wheel angle
-DEFAULT_TYRE_WIDTH = 0.205    # m, drawn width of a tyre that gives none
 #: quaternion turning a cylinder's z axis onto the wheel's spin axis (y)
-_Z_TO_Y = (math.sqrt(0.5), -math.sqrt(0.5), 0.0, 0.0)
 #: drawn-only elements of mjcf/scene.xml, dropped from the physics variant
 _SCENE_VISUAL = {"texture": ("sky", "grid"), "material": ("road", "hump"), "light": ("sun",)}
 _TRN_JOINT, _TRN_TENDON = mujoco.mjtTrn.mjTRN_JOINT, mujoco.mjtTrn.mjTRN_TENDON
@@ -267,16 +267,6 @@ def _steer_actuator(spec, name: str, target: str, kind: str, gain: float, bias) 
     act.biasprm[:3] = bias
 
 
-def steer_servo(stiffness: float, damping: float, scale: float = 1.0, offset: float = 0.0):
-    """The steer servo's (kind, gain, bias) for a steering system of ``stiffness`` [N m/rad]
-    and ``damping`` [N m s/rad] at the road wheel, acting on a coordinate q that moves
-    ``1 / scale`` per radian of steer (1 for the steer hinge; a tie rod's length: scale =
-    the road-wheel angle per metre of tie rod), about ``offset`` (q's design value): force
-    k (offset + ctrl - q) - c dq/dt with k = stiffness scale^2, c = damping scale^2."""
-    k, c = stiffness * scale ** 2, damping * scale ** 2
-    return "steer_servo", k, (k * offset, -k, -c)
-
-
 def _add_body_visual(chassis, prefix: str, params: VehicleParams, cls) -> None:
     """The drawn body shell and cabin, and the driver's camera."""
     raw, h = params.raw, params.cg_height
@@ -323,21 +313,8 @@ def _corner(spec, parent, prefix: str, centre, axle, ad, tyre, steering, max_ste
     wheel.add_joint(cls("spin"), name=names.full(prefix, names.SPIN_JOINT))
     if visual:
         add_wheel_visual(spec, wheel, prefix, tyre.unloaded_radius,
-                         getattr(tyre, "width", DEFAULT_TYRE_WIDTH))
+                         getattr(tyre, "width", Tyre.width))
     return steer
-
-
-def add_wheel_visual(spec, wheel, prefix: str, radius: float, width: float,
-                     alpha: float = 1.0) -> None:
-    """The drawn tyre, rim and spoke of a wheel body (classes tyre, rim, spoke)."""
-    cls = spec.find_default
-    for part, size in ((names.TYRE_GEOM, [radius, width / 2]),
-                       (names.RIM_GEOM, [0.62 * radius, width / 2 + 0.002]),
-                       (names.SPOKE_GEOM, [0.6 * radius, width / 2 + 0.004, 0.05 * radius])):
-        g = wheel.add_geom(cls(part), name=names.full(prefix, part), size=size + [0] * (
-            3 - len(size)), quat=list(_Z_TO_Y) if part != names.SPOKE_GEOM else [1, 0, 0, 0])
-        if alpha < 1.0 and part != names.SPOKE_GEOM:
-            g.rgba[3] = alpha
 
 
 def static_wheel_speed(params: VehicleParams, tyre, speed: float) -> np.ndarray:

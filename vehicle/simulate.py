@@ -2,7 +2,8 @@
 
 Signs and channels: vehicle.conventions, vehicle.results.
 
-    result = simulate("sedan", road=Road(...), driver=cruise(20/3.6), duration=5.0)
+    result = simulate("sedan", road=Road(...), driver=cruise(mps(20.0)), duration=5.0)
+    # (vehicle.conventions.mps: km/h to m/s)
 
 A :class:`Simulation` holds one MjModel with one car or a fleet of cars (each with its own
 driver), all wheels evaluated by one compiled kernel call per step (vehicle.contact).

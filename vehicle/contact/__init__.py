@@ -111,8 +111,8 @@ from __future__ import annotations
 
 from vehicle.contact.layout import *  # noqa: F401,F403
 from vehicle.contact.road_lookup import enveloping_contact, radial_spring_rate, road_height
-from vehicle.contact.tyre_dispatch import (TYRE_FIALA, TYRE_LINEAR, TYRE_MF, TYRE_PYTHON,
-                                           tyre_constants, tyre_forces_batch, tyre_model_id)
+from vehicle.tyres.dispatch import (TYRE_FIALA, TYRE_LINEAR, TYRE_MF, TYRE_PYTHON, tyre_constants,
+                                    tyre_forces_batch, tyre_model_id)
 from vehicle.contact.commands import _actuate, _brakes, _car_commands
 from vehicle.contact.wheel import (_apply, _wheel_kinematics, carcass_damping,
                                    low_speed_damping_for)

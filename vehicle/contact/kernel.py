@@ -12,7 +12,7 @@ from vehicle.driver_kernel import NSTATE as NSTATE_DRIVER, driver_command
 from vehicle.contact.layout import *  # noqa: F401,F403  (the table layout's names)
 from vehicle.contact.checks import _check_forces, _check_joints, _check_wheel
 from vehicle.contact.commands import _brakes, _car_commands
-from vehicle.contact.tyre_dispatch import _tyre
+from vehicle.tyres.dispatch import _tyre
 from vehicle.contact.wheel import _apply, _wheel_kinematics
 
 

@@ -6,8 +6,7 @@ from __future__ import annotations
 
 from vehicle.conventions import CORNERS
 
-# ---- tyre model ids dispatched inside the compiled kernel ----------------------------------
-TYRE_PYTHON, TYRE_LINEAR, TYRE_FIALA, TYRE_MF = -1, 0, 1, 2
+# (the tyre model ids the kernel dispatches on: vehicle.tyres.dispatch)
 
 # ---- int table header (iw[0:32]) -----------------------------------------------------------
 H_NW, H_NCAR, H_NPATCH = 0, 1, 2

@@ -12,7 +12,7 @@ from vehicle.conventions import GRAVITY
 from vehicle.contact.layout import *  # noqa: F401,F403  (the table layout's names)
 from vehicle.contact.kernel import step_kernel
 from vehicle.contact.road_lookup import radial_spring_rate
-from vehicle.contact.tyre_dispatch import TYRE_PYTHON, tyre_constants, tyre_model_id
+from vehicle.tyres.dispatch import TYRE_PYTHON, tyre_constants, tyre_model_id
 from vehicle.contact.wheel import carcass_damping, low_speed_damping_for
 from vehicle.contact.car_constants import CarConstants
 

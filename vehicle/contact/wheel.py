@@ -10,7 +10,7 @@ from vehicle._jit import jit
 from vehicle.formulas import effective_rolling_radius
 from vehicle.contact.layout import *  # noqa: F401,F403  (the table layout's names)
 from vehicle.contact.road_lookup import enveloping_contact, road_height
-from vehicle.contact.tyre_dispatch import _relaxation, _tyre
+from vehicle.tyres.dispatch import _relaxation, _tyre
 
 
 @jit

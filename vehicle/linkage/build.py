@@ -72,6 +72,7 @@ import numpy as np
 
 from vehicle import names
 from vehicle.linkage.hardpoints import DOUBLE_WISHBONE, MCPHERSON, Hardpoints, strut_axis
+from vehicle.build_parts import add_wheel_visual
 
 # ---- element names inside one corner model (PyMJCF prefixes them: ``fl/lower_arm``) -------
 UPRIGHT, WHEEL, SPIN = "upright", "wheel", "spin"    # as vehicle.names
@@ -258,7 +259,6 @@ def add_corner(spec: mujoco.MjSpec, parent, prefix: str, hp: Hardpoints, side: i
                          inertia=[WHEEL_TRANSVERSE_INERTIA * iy, iy, WHEEL_TRANSVERSE_INERTIA * iy])
     w.add_joint(name=nm(SPIN), type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0], damping=0)
     if visual:
-        from vehicle.build import add_wheel_visual
 
         add_wheel_visual(spec, w, prefix, wheel.radius, wheel.width, alpha=0.6)
 

@@ -59,6 +59,7 @@ from vehicle.linkage.hardpoints import Hardpoints, load_hardpoints
 from vehicle.linkage.setup import (STEER_MAP_ORDER, axle_index, check_match,
                                    design_motion_ratio, spring_setup, steer_map,
                                    steer_per_tie_rod, travel_joint_rate, wheel_setup)
+from vehicle.build_parts import steer_servo
 
 MASS_KEYS = ("lower_arm", "upper_arm", "strut")
 
@@ -152,7 +153,6 @@ def add_car_corner(spec, parent, prefix: str, setup: LinkageAxle, side: int, axl
     force k * ctrl (ctrl the tie rod's length change, the kernel's steer target), on a
     rigid one the steering servo about the rod's design length, its stiffness and damping
     referred to the rod through the steer ratio d(delta)/d(length) at design."""
-    from vehicle.build import steer_servo
 
     tie = add_corner(spec, parent, prefix, setup.hp, side, origin, setup.spring, setup.wheel,
                      compliant=True, visual=visual, steered=steering is not None)

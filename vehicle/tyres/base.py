@@ -59,7 +59,7 @@ class Tyre:
     unloaded_radius = 0.3
     vertical_stiffness = 2.0e5
     vertical_damping = 200.0
-    width = 0.2
+    width = 0.205      # m (a 205 section): drawn, and the linkage wheel's, when a tyre gives none
     force_kernel = None
     relaxation_kernel = None
 
@@ -85,7 +85,7 @@ class Tyre:
         )
         out = np.empty(fz.shape + (4,))
         rows = {s: self.params_for(int(s)) for s in np.unique(side)}
-        from vehicle.contact import TYRE_PYTHON, tyre_forces_batch, tyre_model_id
+        from vehicle.tyres.dispatch import TYRE_PYTHON, tyre_forces_batch, tyre_model_id
 
         model = tyre_model_id(self)
         if model != TYRE_PYTHON:      # one of the kernel's own: one compiled call per side

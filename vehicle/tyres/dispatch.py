@@ -1,4 +1,5 @@
-"""The one place where a tyre model id meets its compiled force kernel: ``tyre_model_id`` gives
+"""The one place where a tyre model id meets its compiled force kernel (the contact kernel,
+vehicle.contact, and Tyre.forces' default both dispatch through it): ``tyre_model_id`` gives
 a tyre its id, ``_tyre`` and ``_relaxation`` dispatch on it inside the step, ``tyre_forces_batch``
 evaluates a whole slip sweep in one call, ``tyre_constants`` caches a tyre's linear constants.
 """
@@ -7,9 +8,11 @@ from __future__ import annotations
 import numpy as np
 
 from vehicle._jit import jit
-from vehicle.contact.layout import *  # noqa: F401,F403  (the table layout's names)
 from vehicle.tyres.fiala import constant_relaxation, fiala_forces, linear_forces
 from vehicle.tyres.magic_formula import mf_forces, mf_relaxation
+
+#: the compiled tyre kernels' ids (TYRE_PYTHON: a tyre evaluated through its Python forces())
+TYRE_PYTHON, TYRE_LINEAR, TYRE_FIALA, TYRE_MF = -1, 0, 1, 2
 
 
 @jit
