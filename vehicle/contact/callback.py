@@ -100,10 +100,14 @@ def compiled_callback():
         reg_addr = REGISTRY.ctypes.data
         time_addr = _TIME.ctypes.data
         kern = step_kernel
+        # the mode as a plain int64, not a literal: the cfunc links the kernel's compiled
+        # version that Python's calls use (one specialisation per process, from numba's cache)
+        full = np.array([MODE_FULL], dtype=np.int64)
 
         @numba.cfunc(types.void(types.voidptr, types.voidptr))
         def _callback(mp, dp):
             reg = carray(_i64(reg_addr), (REG_SLOTS * NRG,))
+            mode_full = full[0]
             key = _addr(dp)
             for s in range(REG_SLOTS):
                 b = s * NRG
@@ -115,7 +119,7 @@ def compiled_callback():
                         subtree_vel(mp, dp)   # a sample is due: the CG velocity it records
                     kern(t, carray(_f64(reg[b + RG_DBUF]), (reg[b + RG_DBUF_N],)), mb,
                          carray(_i64(reg[b + RG_IW]), (reg[b + RG_IW_N],)),
-                         carray(_f64(reg[b + RG_FW]), (reg[b + RG_FW_N],)), MODE_FULL)
+                         carray(_f64(reg[b + RG_FW]), (reg[b + RG_FW_N],)), mode_full)
                     return
 
         _cfunc = _callback
