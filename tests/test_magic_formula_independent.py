@@ -465,7 +465,8 @@ def test_asymmetric_limits_mirror_and_load_range():
 
 @pytest.mark.parametrize("name", list(FILES))
 def test_relaxation_lengths_equal_the_reference(name):
-    fz = np.array([0.0, 50.0, 0.3, 0.8, 1.0, 1.7, 3.0]) * read_coefficients(FILES[name])["FNOMIN"]
+    fz = np.array([-0.1, 0.0, 50.0, 0.3, 0.8, 1.0, 1.7, 3.0]) * read_coefficients(FILES[name])[
+        "FNOMIN"]
     for c, tir in ((read_coefficients(FILES[name]), read_tir(FILES[name])), populated(name)):
         for limits in (True, False):
             kw = {"inflation_pressure": 1.1 * c["NOMPRES"]} if version_of(c) != "5.2" else {}
@@ -571,6 +572,13 @@ def test_attributes_describe_and_coefficients():
     _, f2 = ref.evaluate(3000.0, 0.1, -0.05, 0.02, 0.4, 0.7, -1)
     for n, v in zip(names, f2):
         assert co2[n] == pytest.approx(float(v), rel=1e-12, abs=1e-12), n
+    # the defaults are zero slip and camber at 20 m/s, mu = 1, left wheel: with the slip-speed
+    # decay (LMUV) and the kappa-sign term (PEX4) on, any other slip would show
+    cp, tp = populated("sedan61")
+    pop = kernel_tyre(tp)
+    _, fp = Reference(cp).evaluate(3500.0, 0.0, 0.0, 0.0, 20.0)
+    for n, v in zip(names, fp):
+        assert pop.coefficients(3500.0)[n] == pytest.approx(float(v), rel=1e-12, abs=1e-12), n
     d = t.describe()
     assert d["version"] == "MF 6.1" and d["file"] == str(SEDAN_TIR) and d["tyre_side"] == "LEFT"
     assert d["fnomin_N"] == c["FNOMIN"] and d["width_m"] == c["WIDTH"]

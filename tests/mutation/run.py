@@ -22,10 +22,11 @@ The repository itself is never modified. Each surviving mutant is then either ma
 entry of ``tests/mutation/equivalent.toml`` (module, function, the line before and after the
 mutation, and why the mutant cannot change a result) or reported as a survivor with its diff.
 
-Score per module: killed / (all - equivalent - deferred), where "all" counts survivors,
-mutants no selected test calls ("no tests") and time-outs as not killed, and "deferred" are
-the not-killed mutants in code that modules.toml leaves to a later phase of issue 20
-(``deferred_functions``, ``deferred_lines``: code another stream is changing). The run exits with status 1
+Score per module: killed / (all - equivalent - not scored), where "all" counts survivors,
+mutants no selected test calls ("no tests") and time-outs as not killed, and "not scored"
+are the not-killed mutants in code that modules.toml leaves to a later phase of issue 20
+(``deferred_functions``, ``deferred_lines``: code another stream is changing) or names as
+tooling (``tooling_functions``). The run exits with status 1
 when a module scores below ``TARGET`` or a survivor is not explained.
 """
 from __future__ import annotations
@@ -164,10 +165,11 @@ def function_of(mutant: str) -> str:
 
 
 def is_deferred(m: dict, spec: dict) -> bool:
-    """A mutant in code that modules.toml defers to a later phase (another stream is
-    changing it): its function is listed in ``deferred_functions`` or its changed line
-    holds one of the ``deferred_lines`` words."""
-    if m["function"] in spec.get("deferred_functions", []):
+    """A mutant in code that modules.toml does not score: deferred to a later phase (another
+    stream is changing it: ``deferred_functions``, or a changed line holding one of the
+    ``deferred_lines`` words) or tooling rather than physics (``tooling_functions``: timing
+    benchmarks, numba helpers that do nothing under VEHICLE_NO_JIT=1)."""
+    if m["function"] in spec.get("deferred_functions", []) + spec.get("tooling_functions", []):
         return True
     return any(w in m["before"] for w in spec.get("deferred_lines", []))
 
@@ -262,14 +264,14 @@ def report(results: list[dict], equivalents: dict[str, list[dict]],
         if c["score"] < TARGET:
             ok = False
     print("\n| module | mutants | killed | survived | equivalent | timed out | no tests "
-          "| deferred | score | run time |")
+          "| not scored | score | run time |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for mod, total, kil, sur, eq, to, nt, dfr, score, sec in rows:
         print(f"| {mod} | {total} | {kil} | {sur} | {eq} | {to} | {nt} | {dfr} "
               f"| {100 * score:.1f} % | {sec / 60:.1f} min |")
-    print(f"\nscore = killed / (mutants - equivalent - deferred); target {100 * TARGET:.0f} % "
-          f"per module. Deferred: not-killed mutants in code modules.toml leaves to a later "
-          f"phase.")
+    print(f"\nscore = killed / (mutants - equivalent - not scored); target {100 * TARGET:.0f} % "
+          f"per module. Not scored: not-killed mutants in code modules.toml defers to a later "
+          f"phase or names as tooling.")
     return ok
 
 
