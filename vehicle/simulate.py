@@ -8,40 +8,89 @@ A :class:`Simulation` holds one MjModel with one car or a fleet of cars (each wi
 driver), all wheels evaluated by one compiled kernel call per step (vehicle.contact).
 Stepping: ``mj_step(nstep=k - 1)`` between output samples, then ``mj_step1`` (positions,
 velocities and the tyre callback at the sample instant), recording, the drivers' next
-commands, ``mj_step2``. Divergence (MuJoCo's silent reset on a bad state, or any non-finite
-value) raises :class:`SimulationDiverged` with the time and the last good state.
+commands, ``mj_step2``.
+
+The state at the start of a run is complete: reset and run evaluate it with mj_forward, the
+tyre kernel and mj_subtreeVel, so the drivers' first observation (with ``road_load_torque``,
+the wheel torque that holds the present speed), the tyre outputs and every channel's first
+sample are those of the car at that instant; after a reset, the wheels' longitudinal slips
+start at their steady values for the first command (``_settle_slips``).
+
+A run checks its timestep against the car's largest stable one (vehicle.stability; refused
+above it) and its road against the contact model's validity (vehicle.enveloping; warned).
+Divergence -- the kernel's plausibility flag (vehicle.contact, "Plausibility"), MuJoCo's
+silent reset on a bad state, or any non-finite value -- raises :class:`SimulationDiverged`
+naming what, where and when, with the run up to the last plausible sample.
 """
 from __future__ import annotations
 
+import json
 import math
+import sys
 import time as _time
 from dataclasses import dataclass
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from vehicle import callbacks, names
 from vehicle.build import CarSpec, build_scene, compile_scene
-from vehicle.contact import NOUT, OUT_COLUMNS, STEER_MAP_IDENTITY, TyrePipeline, WheelBinding
+from vehicle.contact import (CO_DEFL, CO_MY, DG_FLAG, DG_INDEX, DG_LIMIT, DG_QUANTITY,
+                             DG_TIME, DG_VALUE,
+                             H_WP, NOUT, NWP, O_DEFL, O_DRIVE, O_FZ, O_MY, O_OMEGA, O_VX,
+                             OUT_COLUMNS, Q_BODY_RATE, Q_BODY_SPEED, Q_JOINT_RATE, QUANTITIES,
+                             STEER_MAP_IDENTITY, WP_CKAPPA, WP_KLIN, TyrePipeline,
+                             WheelBinding)
 from vehicle.conventions import CORNER_AXLE, CORNER_SIDE, CORNERS, GRAVITY
 from vehicle.derived import derive, drive_split
 from vehicle.drivers import Driver
 from vehicle.params import VehicleParams, load_preset
-from vehicle.results import Result
+from vehicle.results import CORNER_QUANTITIES, Result
 from vehicle.road import Road
 from vehicle.tyres import make_tyre
 
+FRONT = [i for i, axle in enumerate(CORNER_AXLE) if axle == 0]   # the steered corners
+_STABILITY: dict = {}   # stability analyses by car, timestep and grade (Simulation.stability)
 _BAD_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
                  mujoco.mjtWarning.mjWARN_BADQVEL)
 
 
 class SimulationDiverged(RuntimeError):
-    """The state became invalid. ``time`` is when; ``state`` the last good (qpos, qvel)."""
+    """The state became invalid or left its plausible range.
 
-    def __init__(self, message: str, time: float, state: dict):
+    ``time`` is when; ``quantity``, ``where`` (corner, joint or car), ``value`` and ``limit``
+    say what (None when MuJoCo's own reset or a non-finite state was the sign); ``state`` is
+    the last plausible sample (time, qpos, qvel, act) and ``results`` the run up to it (a
+    Result per car, or None when not even the first sample was plausible)."""
+
+    def __init__(self, message: str, time: float, state: dict, quantity=None, where=None,
+                 value=None, limit=None, results=None):
         super().__init__(message)
         self.time = time
         self.state = state
+        self.quantity, self.where, self.value, self.limit = quantity, where, value, limit
+        self.results = results
+
+    def save(self, directory) -> Path:
+        """Write the run up to the last plausible sample (the result files, when there are
+        any), ``diverged.json`` (what, where, when) and ``last_plausible_state.npz`` into
+        ``directory``."""
+        from vehicle.results import write_json
+
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        if self.results:
+            self.results[0].save(out) if len(self.results) == 1 else [
+                r.save(out / f"car{k}") for k, r in enumerate(self.results)]
+        write_json(out / "diverged.json", {
+            "message": str(self), "time": self.time, "quantity": self.quantity,
+            "where": self.where, "value": self.value, "limit": self.limit,
+            "last_plausible_time": self.state.get("time") if self.state else None})
+        if self.state:
+            np.savez_compressed(out / "last_plausible_state.npz",
+                                **{k: np.asarray(v) for k, v in self.state.items()})
+        return out
 
 
 @dataclass
@@ -203,32 +252,181 @@ class Simulation:
                 d.qvel[wb.spin_dof] = speeds[k] / r_e
         self.pipeline.set_command(0.0, 0.0, 0, 0, 0, 0, 0, 0)
         self.pipeline.out[:] = 0.0
-        mujoco.mj_forward(m, d)
+        self._forward()
+        self._fresh = True
 
-    def _diverged(self, t_good: float, out_dt: float, state: dict) -> SimulationDiverged:
-        d = self.data
-        bad = {mujoco.mjtWarning(w).name: int(d.warning[w].number) for w in _BAD_WARNINGS}
-        vmax = float(np.max(np.abs(state["qvel"]))) if state else float("nan")
-        return SimulationDiverged(
-            f"simulation diverged between t = {t_good:.4f} s (the last good sample; max |qvel| "
-            f"{vmax:.3g}) and t = {t_good + out_dt:.4f} s: MuJoCo reset the data ({bad}). A too "
-            "large timestep, a NaN input or an unphysical parameter?", t_good + out_dt,
-            dict(state, time=t_good))
+    def _settle_slips(self, cmd: np.ndarray) -> None:
+        """After :meth:`reset`: every wheel's longitudinal slip at its steady value for the
+        first command, so that a car driven at its start speed starts in equilibrium (a
+        rolling wheel's torques balance, T + My = Fx r with r the loaded radius, in the
+        linear range of the tyre). The deflection state u_x = sigma_kappa kappa and the spin
+        Omega = V_x (1 + kappa) / R_e agree, so the states do not move. Cars that brake at
+        the start, or are slower than the low-speed range, keep their free-rolling state."""
+        m, d = self.model, self.data
+        out = self.pipeline.out
+        self.pipeline.set_command(d.time, d.time, *np.repeat(cmd.T, 2, axis=0))
+        self._forward()
+        for w, wb in enumerate(self.wheels):
+            ci = self._index[wb.car]
+            vx = out[w, O_VX]
+            if cmd[wb.car, 2] > 0.0 or abs(vx) < ci.params["tyre.low_speed"] \
+                    or out[w, O_FZ] <= 0.0:
+                continue
+            r0 = ci.tyre.unloaded_radius
+            fx = (out[w, O_DRIVE] + out[w, O_MY]) / (r0 - out[w, O_DEFL])
+            row = self.pipeline.fw[self.pipeline.iw[H_WP] + w * NWP:]
+            lim = row[WP_KLIN] * out[w, O_FZ]   # the slip of the peak force, linearly
+            kappa = max(-lim, min(lim, fx / row[WP_CKAPPA]))
+            sigma = float(np.asarray(ci.tyre.relaxation_lengths(out[w, O_FZ], wb.side))
+                          .reshape(-1)[0])
+            d.act[wb.act_adr] = sigma * kappa
+            omega_body = out[w, O_OMEGA] - d.qvel[wb.spin_dof]
+            d.qvel[wb.spin_dof] = (abs(vx) * kappa + vx) / (r0 - out[w, O_DEFL] / 3.0) \
+                - omega_body
+        self._forward()
+
+    def _forward(self) -> None:
+        """Everything derived from the state, as the run's first sample and the drivers'
+        first observation read it: mj_forward with the tyre kernel (positions, velocities,
+        tyre forces, accelerations) and the subtree velocities (``subtree_linvel``, the CG
+        velocity), which mj_forward leaves uncomputed."""
+        with callbacks.installed(self.data, self.pipeline):
+            mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_subtreeVel(self.model, self.data)
+
+    def _diverged(self, reason: str, t_bad: float, rec, g: int, **what):
+        """The exception for a run that went bad at ``t_bad``; ``g`` the last plausible
+        sample (-1: none), ``rec`` the recorded buffers."""
+        state, results = {}, None
+        if g >= 0:
+            state = {"time": float(rec["t"][g]), "qpos": rec["qpos"][g].copy(),
+                     "qvel": rec["qvel"][g].copy(), "act": rec["act"][g].copy()}
+            results = self._results(rec, g + 1, wall=math.nan, warnings={})
+            for r in results:
+                r.meta["diverged"] = reason
+        last = (f"the last plausible sample is t = {state['time']:.4f} s (max |qvel| "
+                f"{np.max(np.abs(state['qvel'])):.3g})" if state else
+                "no sample before it was plausible")
+        return SimulationDiverged(f"simulation diverged at t = {t_bad:.4f} s: {reason}; {last}",
+                                  t_bad, state, results=results, **what)
+
+    def _implausible(self, rec, s: int) -> SimulationDiverged:
+        """The exception for the kernel's plausibility flag (vehicle.contact)."""
+        diag = self.pipeline.diag
+        q = int(diag[DG_QUANTITY])
+        index = int(diag[DG_INDEX])
+        if q == Q_JOINT_RATE:
+            where = mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT,
+                                      int(self.model.dof_jntid[index])) or f"dof {index}"
+        else:
+            wb = self.wheels[index]
+            where = (f"{self.cars[wb.car].name} {wb.corner}" if q != Q_BODY_SPEED and
+                     q != Q_BODY_RATE else self.cars[wb.car].name)
+        t_bad, value, limit = float(diag[DG_TIME]), float(diag[DG_VALUE]), float(diag[DG_LIMIT])
+        reason = (f"{QUANTITIES[q]} {value:.4g} at {where} beyond its plausible limit "
+                  f"{limit:.4g}")
+        g = s - 1
+        while g >= 0 and rec["t"][g] >= t_bad:
+            g -= 1
+        return self._diverged(reason, t_bad, rec, g, quantity=QUANTITIES[q], where=where,
+                              value=value, limit=limit)
 
     def _observe(self, k: int) -> dict:
+        return self._observations()[k]
+
+    def _observations(self) -> list[dict]:
+        """Every car's observation (drivers: vehicle.drivers); ``road_load_torque`` is the
+        wheel torque that holds the present speed: the tyres' rolling-resistance moments and
+        the weight's component along the body's x axis at the loaded radius."""
         d = self.data
-        ci = self._index[k]
-        q = d.xquat[ci.chassis]
-        yaw = math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
-        v = d.subtree_linvel[ci.root]
-        c, s = math.cos(yaw), math.sin(yaw)
-        pos = d.xpos[ci.chassis]
-        return {"t": d.time, "x": pos[0], "y": pos[1], "yaw": yaw, "vx": c * v[0] + s * v[1],
-                "vy": -s * v[0] + c * v[1], "yaw_rate": d.cvel[ci.chassis][2]}
+        car_out = self.pipeline.car_out.tolist()
+        obs = []
+        for k, ci in enumerate(self._index):
+            q = d.xquat[ci.chassis]
+            yaw = math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+            v = d.subtree_linvel[ci.root]
+            c, s = math.cos(yaw), math.sin(yaw)
+            pos = d.xpos[ci.chassis]
+            my, defl = car_out[k][CO_MY], car_out[k][CO_DEFL]
+            road_load = -my + ci.mass * GRAVITY * float(d.xmat[ci.chassis, 6]) * (
+                ci.tyre.unloaded_radius - defl)
+            obs.append({"t": d.time, "x": pos[0], "y": pos[1], "yaw": yaw,
+                        "vx": c * v[0] + s * v[1], "vy": -s * v[0] + c * v[1],
+                        "yaw_rate": d.cvel[ci.chassis][2], "road_load_torque": road_load})
+        return obs
+
+    def stability(self):
+        """The stability analysis of this car (vehicle.stability: highest natural frequency,
+        largest stable timestep), computed once per car and timestep in a process."""
+        from vehicle import stability
+
+        key = (tuple((json.dumps(c.params.raw, sort_keys=True, default=str),
+                      type(c.tyre).__name__, json.dumps(c.tyre.describe(), sort_keys=True,
+                                                        default=str)) for c in self.cars),
+               self.model.opt.timestep, self.road.grade)
+        if key not in _STABILITY:
+            _STABILITY[key] = stability.analyse(self)
+        return _STABILITY[key]
+
+    def _check_timestep(self) -> dict:
+        """Refuse a timestep above the largest stable one (vehicle.stability); a car that no
+        timestep integrates stably is only warned about. Returns the analysis for the
+        result's metadata."""
+        from vehicle.stability import UnstableTimestep
+
+        st = self.stability()
+        dt, limit = self.model.opt.timestep, st.timestep_limit
+        info = {"largest_stable_timestep_s": None if math.isinf(limit) else limit,
+                "highest_natural_frequency_hz": st.highest.frequency_hz,
+                "limiting_mode": st.limiting.label}
+        if limit <= 0.0:
+            info["warning"] = st.describe()
+            print(f"vehicle: warning: {st.describe()}", file=sys.stderr)
+        elif dt > limit:
+            raise UnstableTimestep(
+                f"timestep {dt * 1000:.4g} ms is above the largest stable timestep "
+                f"{limit * 1000:.4g} ms of this car ({st.limiting.kind} mode "
+                f"'{st.limiting.label}', {st.limiting.frequency_hz:.1f} Hz; highest natural "
+                f"frequency {st.highest.frequency_hz:.1f} Hz): use a timestep of at most "
+                f"{limit * 1000:.4g} ms (vehicle.stability)")
+        return info
+
+    def _install_travel_limits(self) -> None:
+        """The kernel's plausible travel of each wheel: its stops (the suspension joint's
+        range) widened by what a stop yields under the largest load a tyre can carry, its
+        stiffness times its radius (the tyre's own deflection limit)."""
+        m = self.model
+        qadr, scale, lo, hi = [], [], [], []
+        for ci in self._index:
+            for i, w in enumerate(range(ci.wheel_slice.start, ci.wheel_slice.stop)):
+                q = int(ci.susp_qpos[i])
+                j = int(np.flatnonzero(m.jnt_qposadr == q)[0])
+                sc = float(ci.susp_scale[i])
+                qadr.append(q)
+                scale.append(sc)
+                axle = ci.params.axles[CORNER_AXLE[i]]
+                if m.jnt_limited[j]:
+                    r = np.sort(m.jnt_range[j] * sc)
+                    give = ci.tyre.vertical_stiffness * ci.tyre.unloaded_radius / \
+                        axle.bump_stop_rate
+                    lo.append(r[0] - give)
+                    hi.append(r[1] + give)
+                else:
+                    lo.append(-math.inf)
+                    hi.append(math.inf)
+        self.pipeline.set_travel_limits(qadr, scale, lo, hi)
+        self._limits_set = True
 
     def run(self, duration: float, drivers: Driver | list[Driver], output_dt: float = 0.005,
-            record_states: bool = True) -> Result | list[Result]:
-        """Simulate ``duration`` seconds from the current state; one Result per car."""
+            record_states: bool = True, allow_unstable_timestep: bool = False
+            ) -> Result | list[Result]:
+        """Simulate ``duration`` seconds from the current state; one Result per car.
+
+        A timestep above the car's largest stable one is refused (vehicle.stability
+        .UnstableTimestep) unless ``allow_unstable_timestep``. Every step the kernel checks
+        the state's plausibility (vehicle.contact, "Plausibility"); a run that leaves it, or
+        that MuJoCo resets, raises :class:`SimulationDiverged` naming what, where and when,
+        with the run up to the last plausible sample."""
         m, d = self.model, self.data
         drivers = [drivers] if isinstance(drivers, Driver) else list(drivers)
         if len(drivers) != self.n_cars:
@@ -236,28 +434,39 @@ class Simulation:
         if len({id(drv) for drv in drivers}) != len(drivers):
             raise ValueError("the same Driver object is given for two cars: a driver keeps "
                              "controller state (integrators, rate limits); pass one per car")
+        stability_info = {} if allow_unstable_timestep else self._check_timestep()
+        if not getattr(self, "_limits_set", False):
+            self._install_travel_limits()
+        validity = self.contact_validity()
         dt = m.opt.timestep
         k_steps = max(1, int(round(output_dt / dt)))
         out_dt = k_steps * dt
         n = int(round(duration / out_dt)) + 1
         nw = len(self.wheels)
-        rec_t = np.empty(n)
-        rec_out = np.empty((n, nw, NOUT))
-        rec_qpos = np.empty((n, m.nq))
-        rec_qvel = np.empty((n, m.nv))
-        rec_act = np.empty((n, m.na))
-        rec_cg = np.empty((n, self.n_cars, 3))
-        rec_cgvel = np.empty((n, self.n_cars, 3))
-        rec_cmd = np.empty((n, self.n_cars, 3))
+        rec = {"t": np.empty(n), "out": np.empty((n, nw, NOUT)), "qpos": np.empty((n, m.nq)),
+               "qvel": np.empty((n, m.nv)), "act": np.empty((n, m.na)),
+               "cg": np.empty((n, self.n_cars, 3)), "cgvel": np.empty((n, self.n_cars, 3)),
+               "cmd": np.empty((n, self.n_cars, 3)), "record_states": record_states,
+               "out_dt": out_dt}
+        rec_t, rec_out, rec_qpos, rec_qvel = rec["t"], rec["out"], rec["qpos"], rec["qvel"]
+        rec_act, rec_cg, rec_cgvel, rec_cmd = rec["act"], rec["cg"], rec["cgvel"], rec["cmd"]
         roots = np.array([ci.root for ci in self._index])
         for k, drv in enumerate(drivers):
             drv.reset(self._index[k].mass, self._index[k].tyre.unloaded_radius)
         pipe = self.pipeline
         t_start = d.time
-        obs = [self._observe(k) for k in range(self.n_cars)]
+        rec["t_start"] = t_start
+        # the state may have been set by hand since reset (a pose on a slope, say)
+        self._forward()
+        obs = self._observations()
         cmd_prev = np.array([drv.command(t_start, o) for drv, o in zip(drivers, obs)], float)
+        if getattr(self, "_fresh", False):
+            self._settle_slips(cmd_prev)
+        self._fresh = False
         pipe.set_command(t_start, t_start + out_dt, *np.repeat(cmd_prev.T, 2, axis=0))
         cmd_tab = pipe.cmd
+        diag = pipe.diag
+        diag[:] = 0.0
         wall0 = _time.perf_counter()
         # MuJoCo resets the data (time back to 0) when the state goes bad, so a sample whose
         # time is not where the clock says it must be is the sign of divergence.
@@ -267,11 +476,13 @@ class Simulation:
                 if s > 0 and k_steps > 1:
                     mujoco.mj_step(m, d, nstep=k_steps - 1)
                 mujoco.mj_step1(m, d)
+                if diag[DG_FLAG] != 0.0:
+                    raise self._implausible(rec, s)
                 if abs(d.time - (t_start + s * out_dt)) > tol:
-                    g = max(s - 1, 0)
-                    raise self._diverged(float(rec_t[g]) if s else t_start, out_dt,
-                                         {"qpos": rec_qpos[g].copy(), "qvel": rec_qvel[g].copy(),
-                                          "act": rec_act[g].copy()} if s else {})
+                    bad = {mujoco.mjtWarning(w).name: int(d.warning[w].number)
+                           for w in _BAD_WARNINGS}
+                    raise self._diverged(f"MuJoCo reset the data ({bad})",
+                                         t_start + s * out_dt, rec, s - 1)
                 mujoco.mj_subtreeVel(m, d)
                 rec_t[s] = d.time
                 rec_out[s] = pipe.out
@@ -284,7 +495,7 @@ class Simulation:
                 if s == n - 1:
                     break
                 t_next = d.time + out_dt
-                obs = [self._observe(k) for k in range(self.n_cars)]
+                obs = self._observations()
                 cmd_next = np.array([drv.command(t_next, o) for drv, o in zip(drivers, obs)],
                                     float)
                 cmd_tab[:, 0] = d.time
@@ -294,33 +505,56 @@ class Simulation:
                 cmd_prev = cmd_next
                 mujoco.mj_step2(m, d)
         wall = _time.perf_counter() - wall0
-        if not (np.isfinite(rec_out).all() and np.isfinite(rec_qvel).all()):
-            bad = int(np.argmax(~np.isfinite(rec_qvel).all(axis=1) | ~np.isfinite(rec_out).all(
-                axis=(1, 2))))
-            raise SimulationDiverged(f"non-finite state or tyre force at t = {rec_t[bad]:.4f} s",
-                                     float(rec_t[bad]), {"qpos": rec_qpos[max(bad - 1, 0)],
-                                                         "qvel": rec_qvel[max(bad - 1, 0)]})
+        finite = np.isfinite(rec_qvel).all(axis=1) & np.isfinite(rec_out).all(axis=(1, 2))
+        if not finite.all():
+            bad = int(np.argmax(~finite))
+            raise self._diverged("non-finite state or tyre force", float(rec_t[bad]), rec,
+                                 bad - 1)
         warnings = {mujoco.mjtWarning(i).name: int(d.warning[i].number)
                     for i in range(len(d.warning)) if d.warning[i].number}
-        states = {"time": rec_t, "qpos": rec_qpos, "qvel": rec_qvel, "act": rec_act} \
-            if record_states else {}
+        results = self._results(rec, n, wall, warnings)
+        for r, v in zip(results, validity):
+            r.meta["stability"] = stability_info
+            r.meta["contact_validity"] = v
+        return results[0] if self.n_cars == 1 else results
+
+    def contact_validity(self) -> list[dict]:
+        """Per car, where its contact model is valid on this road (vehicle.enveloping
+        .contact_validity); the first call warns on the console about a road beyond it."""
+        if getattr(self, "_validity", None) is None:
+            from vehicle.enveloping import contact_validity
+
+            self._validity = [contact_validity(self.road, c.params, c.tyre) for c in self.cars]
+            for c, v in zip(self.cars, self._validity):
+                if not v["valid"]:
+                    print(f"vehicle: warning: {c.name}: {v['message']}", file=sys.stderr)
+        return self._validity
+
+    def _results(self, rec: dict, n: int, wall: float, warnings: dict) -> list[Result]:
+        """One Result per car from the first ``n`` recorded samples."""
+        t = rec["t"][:n]
+        t_start, out_dt = rec["t_start"], rec["out_dt"]
+        qpos, qvel, out = rec["qpos"][:n], rec["qvel"][:n], rec["out"][:n]
+        states = {"time": t, "qpos": qpos, "qvel": qvel, "act": rec["act"][:n]} \
+            if rec["record_states"] else {}
         results = []
         for k, ci in enumerate(self._index):
             q0, v0 = ci.free_qpos, ci.free_dof
-            ch = _channels(rec_t, rec_out[:, ci.wheel_slice], rec_qpos[:, q0:q0 + 3],
-                           rec_qpos[:, q0 + 3:q0 + 7], rec_qvel[:, v0 + 3:v0 + 6], rec_cg[:, k],
-                           rec_cgvel[:, k], rec_qpos[:, ci.susp_qpos] * ci.susp_scale, rec_cmd[:, k], ci.mass,
-                           ci.params.cg_height)
+            ch = _channels(t, out[:, ci.wheel_slice], qpos[:, q0:q0 + 3],
+                           qpos[:, q0 + 3:q0 + 7], qvel[:, v0 + 3:v0 + 6], rec["cg"][:n, k],
+                           rec["cgvel"][:n, k], qpos[:, ci.susp_qpos] * ci.susp_scale,
+                           rec["cmd"][:n, k], ci.mass, ci.params.cg_height,
+                           ci.params["steering.ratio"])
             if ci.twist_qpos >= 0:
-                ch["body_twist"] = rec_qpos[:, ci.twist_qpos].copy()
+                ch["body_twist"] = qpos[:, ci.twist_qpos].copy()
             meta = {"vehicle": ci.params.raw, "car_name": self.cars[k].name, "car_index": k,
                     "tyre": ci.tyre.describe(), "road": _road_meta(self.road),
-                    "timestep": dt, "output_dt": out_dt, "duration": float(rec_t[-1] - t_start),
-                    "wall_time_s": wall, "realtime_factor": (rec_t[-1] - t_start) / wall
-                    if wall > 0 else math.inf, "mujoco_warnings": warnings,
-                    "n_cars_in_model": self.n_cars}
+                    "timestep": self.model.opt.timestep, "output_dt": out_dt,
+                    "duration": float(t[-1] - t_start), "wall_time_s": wall,
+                    "realtime_factor": (t[-1] - t_start) / wall if wall > 0 else math.inf,
+                    "mujoco_warnings": warnings, "n_cars_in_model": self.n_cars}
             results.append(Result(channels=ch, meta=meta, states=states))
-        return results[0] if self.n_cars == 1 else results
+        return results
 
 
 def _travel_scale(params: VehicleParams, tyre, axle: int) -> float:
@@ -364,7 +598,8 @@ def _road_meta(road: Road) -> dict:
                           for k, v in f.__dict__.items()} for f in road.features]}
 
 
-def _channels(t, out, pos, quat, angvel, cg, cgvel, susp, cmd, mass, cg_height) -> dict:
+def _channels(t, out, pos, quat, angvel, cg, cgvel, susp, cmd, mass, cg_height,
+              steering_ratio) -> dict:
     """Channel arrays from the recorded buffers (vehicle.results defines each)."""
     w, x, y, z = quat.T
     yaw = np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
@@ -394,14 +629,16 @@ def _channels(t, out, pos, quat, angvel, cg, cgvel, susp, cmd, mass, cg_height) 
         "yaw_rate": omega_world[:, 2], "roll_rate": angvel[:, 0].copy(),
         "pitch_rate": angvel[:, 1].copy(), "side_slip": np.arctan2(vy, np.maximum(vx, 1e-9)),
         "side_slip_ground": np.arctan2(vgy, np.maximum(vgx, 1e-9)),
-        "steer": cmd[:, 0].copy(), "drive_command": cmd[:, 1].copy(),
-        "brake_command": cmd[:, 2].copy(),
+        "steer": out[:, FRONT, col["steer"]].mean(axis=1), "steer_command": cmd[:, 0].copy(),
+        "steering_wheel_angle": cmd[:, 0] * steering_ratio,
+        "drive_command": cmd[:, 1].copy(), "brake_command": cmd[:, 2].copy(),
     }
     for i, corner in enumerate(CORNERS):
         ch[f"travel_{corner}"] = susp[:, i].copy()
-        for q in ("fz", "fx", "fy", "mz", "kappa", "alpha", "gamma", "steer", "omega",
-                  "drive_torque", "brake_torque", "deflection"):
+        for q in CORNER_QUANTITIES[1:]:   # after "travel"
             ch[f"{q}_{corner}"] = out[:, i, col[q]].copy()
+        if CORNER_AXLE[i] == 0:
+            ch[f"steer_command_{corner}"] = out[:, i, col["steer_command"]].copy()
     return ch
 
 
