@@ -399,6 +399,8 @@ POPULATE = {
     "LGAX": 0.8, "LCY": 0.95, "LMUY": 1.1, "LEY": 0.9, "LKY": 0.85, "LHY": 1.4, "LVY": 0.6,
     "LGAY": 1.3, "LTR": 1.2, "LRES": 0.8, "LGAZ": 0.7, "LXAL": 1.1, "LYKA": 0.9, "LVYKA": 1.3,
     "LS": 1.5, "LKYC": 0.8, "LKZC": 1.2, "LMY": 1.4, "LMUV": 0.3, "LSGKP": 1.1, "LSGAL": 0.9,
+    # a low-speed range other than 1 m/s, so that the fade's argument |vx| / VXLOW shows
+    "VXLOW": 2.5,
 }
 
 
@@ -455,6 +457,20 @@ def test_asymmetric_limits_mirror_and_load_range():
     assert low["clipped"] == ["fz"] and low["fz"]["used"] == 900.0
     assert low["fz"]["note"] == ("forces evaluated at FZMIN = 900.0 N and scaled by "
                                  "Fz/FZMIN")
+    # on the file's own (left) side the ranges are the file's
+    own = tyre.limits_report(3000.0, 0.0, 0.2, -0.05, side=1)
+    assert (own["alpha"]["min"], own["alpha"]["max"]) == (-0.1, 0.25)
+    assert (own["gamma"]["min"], own["gamma"]["max"]) == (-0.03, 0.06)
+    assert own["clipped"] == ["gamma"] and own["gamma"]["used"] == -0.03
+    assert own["fz"] == {"value": 3000.0, "used": 3000.0, "min": 900.0, "max": 5000.0,
+                         "clipped": False}
+    assert own["gamma"]["value"] == -0.05 and own["gamma"]["clipped"] is True
+    # the FZMIN note only strictly between 0 and FZMIN; a wheel off the ground (0 N) is not
+    # clipped; 0.5 N is
+    for fz, note in ((0.0, False), (0.5, True), (899.0, True), (900.0, False), (3000.0, False)):
+        r = tyre.limits_report(fz, 0.0, 0.0, 0.0)
+        assert ("note" in r["fz"]) is note, fz
+        assert r["fz"]["used"] == (fz if fz == 0.0 or fz >= 900.0 else 900.0), fz
     lifted = tyre.limits_report(-5.0, 0.0, 0.0, 0.0)
     assert lifted["fz"]["used"] == -5.0 and lifted["clipped"] == [] and "note" not in lifted["fz"]
     free = kernel_tyre(read_tir(SEDAN_TIR).with_values(lim), use_limits=False)
@@ -623,3 +639,20 @@ def test_vehicle_file_magic_formula_and_its_tyre_file(tmp_path):
     assert t2.tir.source == str(tmp_path / "other.tir")
     c = read_coefficients(MF52)
     compare(t2, Reference(c), points(c["FNOMIN"], 6, n=40), "own vehicle file")
+
+
+def test_nearly_frictionless_road():
+    """mu = 1e-7: the peaks are a few mN and the B factors' denominators C D are far below 1,
+    where the 1e-6 guard of the docs matters; kernel and reference agree relative to the
+    forces themselves (1e-9)."""
+    for name in FILES:
+        c = read_coefficients(FILES[name])
+        tyre = kernel_tyre(FILES[name], use_limits=False)
+        fz, kappa, alpha, gamma, vx, _, side = points(c["FNOMIN"], 7, n=40)
+        fz = np.abs(fz) + 100.0
+        pts = (fz, kappa, alpha, gamma, np.full(40, 20.0), np.full(40, 1e-7), side)
+        got, _ = kernel_eval(tyre, pts)
+        want, _ = Reference(c, False).evaluate(*pts)
+        scale = np.abs(want[:, :2]).max()
+        assert 0 < scale < 1.0
+        np.testing.assert_allclose(got[:, :2], want[:, :2], rtol=1e-9, atol=1e-9 * scale)

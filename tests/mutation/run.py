@@ -244,6 +244,41 @@ def run_module(name: str, spec: dict, tests: list[str] | None, children: int) ->
     return result
 
 
+def recheck_module(name: str, spec: dict, children: int) -> dict:
+    """Run again only the mutants the last run of ``name`` did not kill, against the test
+    files as they are now (copied into its folder); the module's source must be unchanged
+    since that run, or its mutants would no longer be the same (then run it afresh)."""
+    work = work_dir(name, False)
+    last = work / "result.json"
+    if not last.exists():
+        raise SystemExit(f"{last}: no results to recheck; run {name} first")
+    fresh = rewrite_decorators((ROOT / spec["source"]).read_text(encoding="utf-8"))
+    if (work / spec["source"]).read_text(encoding="utf-8") != fresh:
+        raise SystemExit(f"{spec['source']} changed since the last run of {name}: run it afresh")
+    previous = json.loads(last.read_text(encoding="utf-8"))
+    names = [m["name"] for m in previous["mutants"] if m["status"] != "killed"]
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache")
+    for dest in (work / "tests", work / "mutants" / "tests"):
+        shutil.rmtree(dest, ignore_errors=True)
+        shutil.copytree(ROOT / "tests", dest, ignore=ignore)
+    env = dict(os.environ, VEHICLE_NO_JIT="1", MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"),
+               PYTHONDONTWRITEBYTECODE="1")
+    print(f"== {name}: rechecking {len(names)} mutants against the current tests", flush=True)
+    t0 = time.perf_counter()
+    with open(work / "mutmut.log", "a", encoding="utf-8") as log:
+        rc = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children",
+                             str(children), *names], cwd=work, env=env, stdout=log,
+                            stderr=subprocess.STDOUT).returncode
+    if rc != 0:
+        raise SystemExit(f"mutmut failed on {name} (exit {rc}); see {work}/mutmut.log")
+    dump = subprocess.run([sys.executable, "-c", _DUMP], cwd=work, env=env, check=True,
+                          capture_output=True, text=True).stdout
+    result = dict(previous, mutants=json.loads(dump),
+                  seconds=previous["seconds"] + time.perf_counter() - t0)
+    last.write_text(json.dumps(result, indent=1), encoding="utf-8")
+    return result
+
+
 def report(results: list[dict], equivalents: dict[str, list[dict]],
            modules: dict[str, dict]) -> bool:
     """Print the table and the unexplained survivors; True when every module passes."""
@@ -280,6 +315,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("modules", nargs="*", help="module keys of modules.toml (default: all)")
     ap.add_argument("--list", action="store_true", help="list the modules and their tests")
     ap.add_argument("--tests", nargs="+", help="run the mutants against these test files")
+    ap.add_argument("--recheck", action="store_true",
+                    help="run again only the mutants the last run did not kill (source "
+                         "unchanged, tests changed)")
     ap.add_argument("--report", action="store_true",
                     help="report the results of the last run again (no mutation run)")
     ap.add_argument("--max-children", type=int, default=int(os.environ.get("MUTATION_JOBS", 2)),
@@ -302,6 +340,8 @@ def main(argv: list[str] | None = None) -> int:
             if not path.exists():
                 ap.error(f"{path}: no results; run the module first")
             results.append(json.loads(path.read_text(encoding="utf-8")))
+        elif args.recheck:
+            results.append(recheck_module(name, modules[name], args.max_children))
         else:
             results.append(run_module(name, modules[name], args.tests, args.max_children))
     return 0 if report(results, equivalents, modules) else 1
