@@ -338,7 +338,7 @@ def points(fnomin, seed, n=240):
     camber, rest, low speed, reverse and road friction."""
     rng = np.random.default_rng(seed)
     fz = fnomin * rng.uniform(0.01, 2.6, n)
-    fz[:4] = [0.0, -10.0, 0.002 * fnomin, fnomin]
+    fz[:5] = [0.0, -10.0, 0.002 * fnomin, fnomin, 0.5]     # 0.5 N: a wheel just touching
     kappa = rng.uniform(-1.3, 1.3, n)
     alpha = rng.uniform(-0.7, 0.7, n)
     gamma = rng.uniform(-0.2, 0.2, n)
@@ -398,7 +398,7 @@ POPULATE = {
     "LFZO": 1.15, "LCX": 1.05, "LMUX": 0.9, "LEX": 0.8, "LKX": 1.2, "LHX": 1.3, "LVX": 0.7,
     "LGAX": 0.8, "LCY": 0.95, "LMUY": 1.1, "LEY": 0.9, "LKY": 0.85, "LHY": 1.4, "LVY": 0.6,
     "LGAY": 1.3, "LTR": 1.2, "LRES": 0.8, "LGAZ": 0.7, "LXAL": 1.1, "LYKA": 0.9, "LVYKA": 1.3,
-    "LS": 1.5, "LKYC": 0.8, "LKZC": 1.2, "LMY": 1.4, "LMUV": 0.3, "LSGKP": 1.1, "LSGAL": 0.9,
+    "LS": 1.5, "LKYC": 0.8, "LKZC": 1.2, "LMY": 1.4, "LMUV": 1.0, "LSGKP": 1.1, "LSGAL": 0.9,
     # a low-speed range other than 1 m/s, so that the fade's argument |vx| / VXLOW shows
     "VXLOW": 2.5,
 }
@@ -656,3 +656,15 @@ def test_nearly_frictionless_road():
         scale = np.abs(want[:, :2]).max()
         assert 0 < scale < 1.0
         np.testing.assert_allclose(got[:, :2], want[:, :2], rtol=1e-9, atol=1e-9 * scale)
+        # Mz: the trail's Bt divides by LMUY* floored at 1e-6 (here 1e-7): the residual
+        # moment and s Fx stay, so compare it relative to its own size
+        mz = np.abs(want[:, 2]).max()
+        np.testing.assert_allclose(got[:, 2], want[:, 2], rtol=1e-9, atol=1e-9 * mz)
+
+
+def test_combined_slip_shift_of_one():
+    """RHX1 = 1 (and RHY1 = 1): Gxa divided by its value at the shift, which is not 1."""
+    c = read_coefficients(MF61)
+    c.update(RHX1=1.0, RHY1=1.0)
+    tyre = kernel_tyre(read_tir(MF61).with_values(RHX1=1.0, RHY1=1.0))
+    compare(tyre, Reference(c), points(c["FNOMIN"], 8, n=60), "shift 1")
