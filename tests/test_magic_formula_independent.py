@@ -668,3 +668,47 @@ def test_combined_slip_shift_of_one():
     c.update(RHX1=1.0, RHY1=1.0)
     tyre = kernel_tyre(read_tir(MF61).with_values(RHX1=1.0, RHY1=1.0))
     compare(tyre, Reference(c), points(c["FNOMIN"], 8, n=60), "shift 1")
+
+
+def test_optional_pressure_and_relaxation_keys_absent_or_different():
+    """A 6.x file without PRESMIN/PRESMAX (no pressure clip), with INFLPRES off nominal, or
+    without QSY8 / PCFX* / PCFY* (they act as 0); a 5.2 file reports its INFLPRES as given;
+    NOMPRES and a pressure need only be > 0."""
+    c0 = read_coefficients(MF61)
+    base = read_tir(MF61)
+    free = kernel_tyre(base.with_values(remove=("PRESMIN", "PRESMAX")), inflation_pressure=1e6)
+    assert free.inflation_pressure == 1e6
+    assert kernel_tyre(MF61, inflation_pressure=1e6).inflation_pressure == c0["PRESMAX"]
+    off = base.with_values(INFLPRES=1.1 * c0["NOMPRES"])
+    assert kernel_tyre(off).inflation_pressure == pytest.approx(1.1 * c0["NOMPRES"], rel=1e-15)
+    c = dict(c0, INFLPRES=1.1 * c0["NOMPRES"])
+    compare(kernel_tyre(off), Reference(c), points(c["FNOMIN"], 9, n=40), "INFLPRES")
+    drop = ("QSY8", "PCFX1", "PCFX2", "PCFX3", "PCFY1", "PCFY2", "PCFY3")
+    cd = {k: v for k, v in c0.items() if k not in drop}
+    t = kernel_tyre(base.with_values(remove=drop), inflation_pressure=1.2 * c0["NOMPRES"])
+    ref = Reference(cd, pressure=1.2 * c0["NOMPRES"])
+    compare(t, ref, points(c0["FNOMIN"], 10, n=40), "absent keys")
+    fz = np.array([3000.0, 6752.0, 9000.0])
+    np.testing.assert_allclose(t.relaxation_lengths(fz), ref.relaxation(fz), rtol=1e-12)
+    tiny = kernel_tyre(base.with_values(NOMPRES=0.5, INFLPRES=0.5, PRESMIN=0.1, PRESMAX=1.0))
+    assert tiny.inflation_pressure == 0.5
+    assert kernel_tyre(MF61, inflation_pressure=0.5, use_limits=False).inflation_pressure == 0.5
+    with pytest.raises(TirError, match=r"inflation pressure 0.0 Pa must be > 0"):
+        kernel_tyre(MF61, inflation_pressure=0.0, use_limits=False)
+    assert kernel_tyre(read_tir(MF52).with_values(INFLPRES=2.1e5)).inflation_pressure == 2.1e5
+
+
+@pytest.mark.parametrize("drop,named,other", [("PTX3", "PTX3", "PTX1"), ("PTX1", "PTX1", "PTX2"),
+                                              ("PTY1", "PTY1", "PTY2")])
+def test_a_partial_relaxation_group_is_refused(drop, named, other):
+    with pytest.raises(TirError, match=rf"missing {named} in section \[[A-Z_]+\] \(needed by "
+                                       rf"the relaxation length \(with {other}\)\)"):
+        kernel_tyre(read_tir(MF52).with_values(remove=(drop,)))
+
+
+def test_relaxation_warning_points_at_the_caller_and_pty2_line():
+    with pytest.warns(UserWarning, match="no relaxation data") as rec:
+        MagicFormulaTyre(MFPY)
+    assert rec[0].filename == __file__
+    with pytest.raises(TirError, match=r"tir, line \d+: PTY2 = 0 \(division by zero\)"):
+        kernel_tyre(read_tir(MF52).with_values(PTY2=0.0))
