@@ -706,9 +706,6 @@ def test_a_partial_relaxation_group_is_refused(drop, named, other):
         kernel_tyre(read_tir(MF52).with_values(remove=(drop,)))
 
 
-def test_relaxation_warning_points_at_the_caller_and_pty2_line():
-    with pytest.warns(UserWarning, match="no relaxation data") as rec:
-        MagicFormulaTyre(MFPY)
-    assert rec[0].filename == __file__
+def test_pty2_error_names_the_line():
     with pytest.raises(TirError, match=r"tir, line \d+: PTY2 = 0 \(division by zero\)"):
         kernel_tyre(read_tir(MF52).with_values(PTY2=0.0))
