@@ -435,3 +435,18 @@ iso7401_step = true
     s = m.summary(_full_result(t, meta=meta, steer=u, yaw_rate=yaw, ay=yaw * 14.0))
     assert s["iso7401_step.steering_wheel_angle_deg"] == pytest.approx(math.degrees(0.02 * 12),
                                                                        rel=1e-9)
+
+
+def test_crossing_time_at_the_start_instant():
+    """The level met exactly on the start sample (whatever the direction it came from), a
+    crossing exactly at a start between samples, small same-sign values with either
+    direction allowed (no crossing), and a flat top: the peak is its first sample."""
+    t = np.array([0.0, 1.0, 2.0])
+    assert m.crossing_time(t, [2.0, 1.0, 3.0], 1.0, start=1.0, rising=True) == 1.0
+    assert m.crossing_time(t, [0.0, 1.0, 0.0], 0.5, start=0.5) == 0.5
+    assert math.isnan(m.crossing_time(t, [0.2, 0.5, 0.8], 0.0))
+    tt = np.arange(12) * 0.1
+    u = np.r_[0.0, np.ones(11)]
+    y = np.r_[0.0, 0.5, 0.95, 1.03, 1.03, 1.0, np.ones(6)]
+    r = m.step_response(tt, u, y, t_steady=(0.6, 1.1))
+    assert r["peak_response_time"] == pytest.approx(0.3 - r["t50"], abs=1e-12)
