@@ -709,3 +709,35 @@ def test_a_partial_relaxation_group_is_refused(drop, named, other):
 def test_pty2_error_names_the_line():
     with pytest.raises(TirError, match=r"tir, line \d+: PTY2 = 0 \(division by zero\)"):
         kernel_tyre(read_tir(MF52).with_values(PTY2=0.0))
+
+
+def test_capped_curvatures_degenerate_ranges_and_absent_optional_terms():
+    """Combined-slip curvatures above 1 (REX1, REY1) and a pure-slip PEY1 above 1 are capped
+    as the reference caps them, also in the zero-camber side force of the 6.x aligning
+    moment; a range with CAMMIN = CAMMAX is allowed; absent optional terms and an absent LFZO
+    act as 0 and 1."""
+    caps = {"REX1": 1.4, "REY1": 1.3, "PEY1": 2.5}
+    for path in (MF61, MF52):
+        c = dict(read_coefficients(path), **caps)
+        compare(kernel_tyre(read_tir(path).with_values(caps)), Reference(c),
+                points(c["FNOMIN"], 11, n=60), ("caps", path.name))
+    flat = kernel_tyre(read_tir(MF61).with_values(CAMMIN=0.0, CAMMAX=0.0))
+    assert flat.limits["gamma"] == (0.0, 0.0)
+    drop = ("PDX3", "PEX4", "PDY3", "QBZ10", "LFZO")
+    c = {k: v for k, v in read_coefficients(MF52).items() if k not in drop}
+    t = kernel_tyre(read_tir(MF52).with_values(remove=drop))
+    compare(t, Reference(c), points(c["FNOMIN"], 12, n=60), "absent optional terms")
+
+
+def test_messages_name_the_file_and_line():
+    with pytest.raises(TirError, match=r"sedan.tir, line \d+: PKY2 = 0 \(division by zero in "
+                                       r"Kya\)"):
+        kernel_tyre(read_tir(SEDAN_TIR).with_values(PKY2=0.0))
+    with pytest.raises(TirError, match=r"sedan.tir, line \d+: TYRESIDE = 'UP'; valid"):
+        kernel_tyre(read_tir(SEDAN_TIR).with_values(TYRESIDE="UP"))
+    with pytest.raises(TirError, match=r"^.*mfeval_MagicFormula61_Parameters.tir: inflation "
+                                       r"pressure -1.0 Pa must be > 0$"):
+        kernel_tyre(MF61, inflation_pressure=-1.0, use_limits=False)
+    with pytest.raises(TirError, match=r"^.*mfeval_MagicFormula52_Parameters.tir: MF 5.2 has no "
+                                       r"pressure dependence"):
+        kernel_tyre(MF52, inflation_pressure=2e5)
