@@ -8,6 +8,8 @@ Usage (from the repository root, with the project's venv)::
     .venv/bin/python tests/mutation/run.py fiala --tests tests/test_tyre_rig.py
                                                            # another test selection
     .venv/bin/python tests/mutation/run.py --report        # the last results again
+    .venv/bin/python tests/mutation/run.py --update fiala  # re-run only survivors and the
+                                                           # mutants of changed functions
 
 For each module (one at a time) a scratch copy of the package and the tests is made in
 ``build/mutation/<module>/`` and mutmut runs there, with ``VEHICLE_NO_JIT=1`` so that every
@@ -70,9 +72,20 @@ def load_equivalents() -> dict[str, list[dict]]:
 
 
 # ------------------------------------------------------------------ preparing the copy --
+# Decorators written as a call after the function (same meaning) so that mutmut, which skips
+# decorated functions, mutates the body. ``jit`` is dropped instead: under VEHICLE_NO_JIT=1 it
+# is the identity (vehicle/_jit.py). Decorators with arguments (``@jit(inline=...)``,
+# ``@dataclass(...)``, numba's ``@overload``/``@intrinsic``/``@cfunc``) are left alone except
+# ``jit(...)``, which is dropped likewise.
+_CALL_AFTER = ("property", "staticmethod", "classmethod", "cached_property")
+
+
 def rewrite_decorators(source: str) -> str:
-    """``@jit`` removed and ``@property`` moved after the method (module docstring)."""
+    """``@jit`` / ``@jit(...)`` removed; ``@property``, ``@staticmethod``, ``@classmethod``,
+    ``@cached_property`` and the module's own single-name decorators of top-level functions
+    (``@_once_per_parameter_set``) written as ``name = deco(name)`` after the function."""
     tree = ast.parse(source)
+    own = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     lines = source.splitlines(keepends=True)
     edits: list[tuple[int, str, str]] = []   # (line index, "drop" | "after", text)
     for node in ast.walk(tree):
@@ -81,16 +94,17 @@ def rewrite_decorators(source: str) -> str:
         for dec in node.decorator_list:
             target = dec.func if isinstance(dec, ast.Call) else dec
             name = target.id if isinstance(target, ast.Name) else getattr(target, "attr", "")
-            if name not in ("jit", "property"):
+            call_after = not isinstance(dec, ast.Call) and (name in _CALL_AFTER or name in own)
+            if name != "jit" and not call_after:
                 continue
             if dec.lineno != dec.end_lineno or len(node.decorator_list) != 1:
                 raise SystemExit(f"cannot rewrite the decorator of {node.name} (line "
                                  f"{dec.lineno}): one single-line decorator expected")
             edits.append((dec.lineno - 1, "drop", ""))
-            if name == "property":
+            if call_after:
                 indent = lines[node.lineno - 1][:node.col_offset]
                 edits.append((node.end_lineno - 1, "after",
-                              f"{indent}{node.name} = property({node.name})\n"))
+                              f"{indent}{node.name} = {name}({node.name})\n"))
     for index, kind, text in sorted(edits, reverse=True):
         if kind == "drop":
             lines[index] = "\n"       # keep the line numbers of the rest
@@ -244,38 +258,61 @@ def run_module(name: str, spec: dict, tests: list[str] | None, children: int) ->
     return result
 
 
-def recheck_module(name: str, spec: dict, children: int) -> dict:
-    """Run again only the mutants the last run of ``name`` did not kill, against the test
-    files as they are now (copied into its folder); the module's source must be unchanged
-    since that run, or its mutants would no longer be the same (then run it afresh)."""
+_RESET = r"""
+import sys
+from mutmut.mutation.data import SourceFileMutationData
+from mutmut.stats import status_by_exit_code
+from mutmut.utils.file_utils import walk_mutatable_files
+n = 0
+for path in walk_mutatable_files():
+    m = SourceFileMutationData(path=path)
+    m.load()
+    for key, code in m.exit_code_by_key.items():
+        if code is not None and status_by_exit_code[code] != "killed":
+            m.exit_code_by_key[key] = None
+            n += 1
+    m.save()
+print(n)
+"""
+
+
+def update_module(name: str, spec: dict, children: int) -> dict:
+    """Bring the last run of ``name`` up to date without running every mutant again: the
+    package and the tests are copied afresh into its folder; mutmut itself regenerates the
+    mutants of the functions whose source changed (and drops the results of those) and keeps
+    the verdicts of the others; the mutants the last run did not kill are reset, so they run
+    again against the current tests. Without a previous run this is a full run."""
     work = work_dir(name, False)
-    last = work / "result.json"
-    if not last.exists():
-        raise SystemExit(f"{last}: no results to recheck; run {name} first")
-    fresh = rewrite_decorators((ROOT / spec["source"]).read_text(encoding="utf-8"))
-    if (work / spec["source"]).read_text(encoding="utf-8") != fresh:
-        raise SystemExit(f"{spec['source']} changed since the last run of {name}: run it afresh")
-    previous = json.loads(last.read_text(encoding="utf-8"))
-    names = [m["name"] for m in previous["mutants"] if m["status"] != "killed"]
+    if not (work / "result.json").exists() or not (work / "mutants").is_dir():
+        return run_module(name, spec, None, children)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache")
-    for dest in (work / "tests", work / "mutants" / "tests"):
-        shutil.rmtree(dest, ignore_errors=True)
-        shutil.copytree(ROOT / "tests", dest, ignore=ignore)
+    for sub in ("vehicle", "tests"):
+        for dest in (work / sub, work / "mutants" / sub):
+            if sub == "vehicle" and dest.parent.name == "mutants":
+                continue                  # mutmut writes mutants/vehicle itself
+            shutil.rmtree(dest, ignore_errors=True)
+            shutil.copytree(ROOT / sub, dest, ignore=ignore)
+    src = work / spec["source"]
+    src.write_text(rewrite_decorators(src.read_text(encoding="utf-8")), encoding="utf-8")
     env = dict(os.environ, VEHICLE_NO_JIT="1", MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"),
                PYTHONDONTWRITEBYTECODE="1")
-    print(f"== {name}: rechecking {len(names)} mutants against the current tests", flush=True)
+    reset = subprocess.run([sys.executable, "-c", _RESET], cwd=work, env=env, check=True,
+                           capture_output=True, text=True).stdout.strip()
+    print(f"== {name}: updating ({reset} not-killed mutants again, and those of changed "
+          f"functions) against {' '.join(spec['tests'])}", flush=True)
     t0 = time.perf_counter()
     with open(work / "mutmut.log", "a", encoding="utf-8") as log:
         rc = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children",
-                             str(children), *names], cwd=work, env=env, stdout=log,
+                             str(children)], cwd=work, env=env, stdout=log,
                             stderr=subprocess.STDOUT).returncode
     if rc != 0:
         raise SystemExit(f"mutmut failed on {name} (exit {rc}); see {work}/mutmut.log")
     dump = subprocess.run([sys.executable, "-c", _DUMP], cwd=work, env=env, check=True,
                           capture_output=True, text=True).stdout
-    result = dict(previous, mutants=json.loads(dump),
-                  seconds=previous["seconds"] + time.perf_counter() - t0)
-    last.write_text(json.dumps(result, indent=1), encoding="utf-8")
+    previous = json.loads((work / "result.json").read_text(encoding="utf-8"))
+    # "seconds" stays the time of the last full run (what `make mutation` costs)
+    result = dict(previous, mutants=json.loads(dump), update_seconds=time.perf_counter() - t0)
+    (work / "result.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
     return result
 
 
@@ -315,9 +352,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("modules", nargs="*", help="module keys of modules.toml (default: all)")
     ap.add_argument("--list", action="store_true", help="list the modules and their tests")
     ap.add_argument("--tests", nargs="+", help="run the mutants against these test files")
-    ap.add_argument("--recheck", action="store_true",
-                    help="run again only the mutants the last run did not kill (source "
-                         "unchanged, tests changed)")
+    ap.add_argument("--update", "--recheck", action="store_true",
+                    help="bring the last run up to date: run again the mutants it did not "
+                         "kill and those of functions changed since")
     ap.add_argument("--report", action="store_true",
                     help="report the results of the last run again (no mutation run)")
     ap.add_argument("--max-children", type=int, default=int(os.environ.get("MUTATION_JOBS", 2)),
@@ -340,8 +377,8 @@ def main(argv: list[str] | None = None) -> int:
             if not path.exists():
                 ap.error(f"{path}: no results; run the module first")
             results.append(json.loads(path.read_text(encoding="utf-8")))
-        elif args.recheck:
-            results.append(recheck_module(name, modules[name], args.max_children))
+        elif args.update:
+            results.append(update_module(name, modules[name], args.max_children))
         else:
             results.append(run_module(name, modules[name], args.tests, args.max_children))
     return 0 if report(results, equivalents, modules) else 1
