@@ -248,3 +248,64 @@ def test_release_lets_the_car_coast(key, value):
     coast = t >= t[first] + 0.5
     decel = -np.polyfit(t[coast], r["vx"][coast], 1)[0]
     assert decel == pytest.approx(crr * m * GRAVITY / m_eff, rel=0.06)
+
+
+# ------------------------------------------------------------------ steering limits --
+def test_max_road_wheel_angle_clips_the_command():
+    """steering.max_road_wheel_angle = 0.3 rad with 0.5 rad asked: each front wheel is
+    commanded the Ackermann split of 0.3 rad (delta + A (atan(L tan d / (L - s t/2 tan d))
+    - delta), s = +1 left, -1 right), and the wheels reach it (servo yield < 2 mrad at
+    3 m/s)."""
+    from vehicle.drivers import Constant, Driver, Steering
+
+    car = make_car("sedan", {"steering.max_road_wheel_angle": 0.3})
+    sim = Simulation(car)
+    sim.reset(speeds=3.0)
+    r = sim.run(1.0, Driver(Steering(Constant(0.5))), 0.01)
+    p = car.params
+    L, half, ack, d = p.wheelbase, p.front.track / 2, p["steering.ackermann"], 0.3
+    for c, side in (("fl", 1), ("fr", -1)):
+        ideal = math.atan(L * math.tan(d) / (L - side * half * math.tan(d)))
+        expected = d + ack * (ideal - d)
+        assert r[f"steer_command_{c}"][-1] == pytest.approx(expected, abs=1e-9)
+        assert r[f"steer_{c}"][-1] == pytest.approx(expected, abs=2e-3)
+
+
+# ------------------------------------------------------------------ road features --
+def test_feature_band_y_min_y_max_and_edge_ramp():
+    """A road feature of a scenario's [road] table confined to y_min..y_max: full height
+    inside the band, falling linearly to 0 over edge_ramp outside it (vehicle.road)."""
+    h, L = 0.06, 4.0
+    sc = _scenario({"speed": 10.0}, road={"features": [
+        {"type": "sinusoidal", "x_start": 20.0, "length": L, "height": h, "y_min": -0.5,
+         "y_max": 1.0, "edge_ramp": 0.4}]})
+    x = 20.0 + L / 2                         # the crest: h
+    ys = np.array([-1.0, -0.9, -0.7, -0.5, 0.0, 1.0, 1.1, 1.3, 1.4, 2.0])
+    weight = np.clip(np.minimum((ys + 0.9) / 0.4, (1.4 - ys) / 0.4), 0.0, 1.0)
+    assert sc.road.height(np.full(ys.size, x), ys) == pytest.approx(h * weight, abs=1e-12)
+    # along x: the half-cosine 0.5 h (1 - cos(2 pi u / L)) on the band
+    u = np.array([0.5, 1.0, 3.0])
+    assert sc.road.height(20.0 + u, np.zeros(3)) == pytest.approx(
+        0.5 * h * (1 - np.cos(2 * np.pi * u / L)), abs=1e-12)
+
+
+def test_steering_stiffness_and_damping_set_the_servo_time_constant():
+    """steering.stiffness kp and steering.damping kv: the steer hinge follows a step of its
+    target as the first-order lag of the servo, exp(-t kp / kv) (the wheel's steer inertia
+    is small: about 1 ms against the 50 ms asked here; 10 % allowed for it and the tyre's
+    moment at 3 m/s)."""
+    from vehicle.drivers import Driver, Steering, Step
+
+    kp, kv = 2.0e5, 1.0e4                      # tau = 50 ms (the sedan's own: 9 ms)
+    car = make_car("sedan", {"steering.stiffness": kp, "steering.damping": kv})
+    sim = Simulation(car)
+    sim.reset(speeds=3.0)
+    t0, step = 0.2, 0.02
+    r = sim.run(0.6, Driver(Steering(Step(step, t0))), 0.001)
+    t = r["time"]
+    for c in ("fl", "fr"):
+        err = (r[f"steer_command_{c}"] - r[f"steer_{c}"]) / r[f"steer_command_{c}"][-1]
+        after = t > t0 + 0.005
+        # the time the error falls to 1/e of the step: the servo's time constant
+        t_e = t[after][np.argmax(err[after] < math.exp(-1.0))] - t0
+        assert t_e == pytest.approx(kv / kp, rel=0.1), c

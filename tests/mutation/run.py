@@ -232,6 +232,29 @@ def work_dir(name: str, custom_tests: bool) -> Path:
     return WORK / (f"{name}-tests" if custom_tests else name)
 
 
+def selected_names(spec: dict) -> list[str]:
+    """mutmut's name patterns for a module whose modules.toml entry lists ``functions``
+    (only those are mutated: a bounded run of a large module; an update runs them all
+    again); [] = every mutant (an update: those without a result)."""
+    if "functions" not in spec:
+        return []
+    module = spec["source"][:-3].replace("/", ".")
+    out = []
+    for f in spec["functions"]:
+        cls, _, meth = f.rpartition(".")
+        out.append(f"{module}.xǁ{cls}ǁ{meth}__mutmut_*" if cls
+                   else f"{module}.x_{f}__mutmut_*")
+    return out
+
+
+def in_selection(spec: dict, mutants: list[dict]) -> list[dict]:
+    """The mutants of the entry's ``functions`` (all without that key)."""
+    if "functions" not in spec:
+        return mutants
+    keep = set(spec["functions"])
+    return [m for m in mutants if function_of(m["name"]) in keep]
+
+
 def run_module(name: str, spec: dict, tests: list[str] | None, children: int) -> dict:
     work = prepare(name, spec, tests or spec["tests"], spec.get("pytest_args", []),
                    work_dir(name, bool(tests)))
@@ -243,8 +266,8 @@ def run_module(name: str, spec: dict, tests: list[str] | None, children: int) ->
     t0 = time.perf_counter()
     with open(work / "mutmut.log", "w", encoding="utf-8") as log:
         rc = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children",
-                             str(children)], cwd=work, env=env, stdout=log,
-                            stderr=subprocess.STDOUT).returncode
+                             str(children), *selected_names(spec)], cwd=work, env=env,
+                            stdout=log, stderr=subprocess.STDOUT).returncode
     elapsed = time.perf_counter() - t0
     if rc != 0:
         tail = (work / "mutmut.log").read_text(encoding="utf-8", errors="replace")[-3000:]
@@ -253,7 +276,7 @@ def run_module(name: str, spec: dict, tests: list[str] | None, children: int) ->
     dump = subprocess.run([sys.executable, "-c", _DUMP], cwd=work, env=env, check=True,
                           capture_output=True, text=True).stdout
     result = {"module": name, "source": spec["source"], "tests": tests,
-              "seconds": elapsed, "mutants": json.loads(dump)}
+              "seconds": elapsed, "mutants": in_selection(spec, json.loads(dump))}
     (work / "result.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
     return result
 
@@ -276,12 +299,13 @@ print(n)
 """
 
 
-def update_module(name: str, spec: dict, children: int) -> dict:
+def update_module(name: str, spec: dict, children: int, reset: bool = True) -> dict:
     """Bring the last run of ``name`` up to date without running every mutant again: the
     package and the tests are copied afresh into its folder; mutmut itself regenerates the
     mutants of the functions whose source changed (and drops the results of those) and keeps
     the verdicts of the others; the mutants the last run did not kill are reset, so they run
-    again against the current tests. Without a previous run this is a full run."""
+    again against the current tests (not with ``reset=False``: an interrupted update goes
+    on where it stopped). Without a previous run this is a full run."""
     work = work_dir(name, False)
     if not (work / "result.json").exists() or not (work / "mutants").is_dir():
         return run_module(name, spec, None, children)
@@ -297,21 +321,22 @@ def update_module(name: str, spec: dict, children: int) -> dict:
     env = dict(os.environ, VEHICLE_NO_JIT="1", MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"),
                PYTHONDONTWRITEBYTECODE="1")
     reset = subprocess.run([sys.executable, "-c", _RESET], cwd=work, env=env, check=True,
-                           capture_output=True, text=True).stdout.strip()
+                           capture_output=True, text=True).stdout.strip() if reset else "no"
     print(f"== {name}: updating ({reset} not-killed mutants again, and those of changed "
           f"functions) against {' '.join(spec['tests'])}", flush=True)
     t0 = time.perf_counter()
     with open(work / "mutmut.log", "a", encoding="utf-8") as log:
         rc = subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children",
-                             str(children)], cwd=work, env=env, stdout=log,
-                            stderr=subprocess.STDOUT).returncode
+                             str(children), *selected_names(spec)],
+                            cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
     if rc != 0:
         raise SystemExit(f"mutmut failed on {name} (exit {rc}); see {work}/mutmut.log")
     dump = subprocess.run([sys.executable, "-c", _DUMP], cwd=work, env=env, check=True,
                           capture_output=True, text=True).stdout
     previous = json.loads((work / "result.json").read_text(encoding="utf-8"))
     # "seconds" stays the time of the last full run (what `make mutation` costs)
-    result = dict(previous, mutants=json.loads(dump), update_seconds=time.perf_counter() - t0)
+    result = dict(previous, mutants=in_selection(spec, json.loads(dump)),
+                  update_seconds=time.perf_counter() - t0)
     (work / "result.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
     return result
 
@@ -355,6 +380,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--update", "--recheck", action="store_true",
                     help="bring the last run up to date: run again the mutants it did not "
                          "kill and those of functions changed since")
+    ap.add_argument("--resume", action="store_true",
+                    help="with --update: go on with an interrupted update (no reset)")
     ap.add_argument("--report", action="store_true",
                     help="report the results of the last run again (no mutation run)")
     ap.add_argument("--max-children", type=int, default=int(os.environ.get("MUTATION_JOBS", 2)),
@@ -378,7 +405,8 @@ def main(argv: list[str] | None = None) -> int:
                 ap.error(f"{path}: no results; run the module first")
             results.append(json.loads(path.read_text(encoding="utf-8")))
         elif args.update:
-            results.append(update_module(name, modules[name], args.max_children))
+            results.append(update_module(name, modules[name], args.max_children,
+                                         reset=not args.resume))
         else:
             results.append(run_module(name, modules[name], args.tests, args.max_children))
     return 0 if report(results, equivalents, modules) else 1
