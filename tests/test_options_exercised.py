@@ -309,3 +309,40 @@ def test_steering_stiffness_and_damping_set_the_servo_time_constant():
         # the time the error falls to 1/e of the step: the servo's time constant
         t_e = t[after][np.argmax(err[after] < math.exp(-1.0))] - t0
         assert t_e == pytest.approx(kv / kp, rel=0.1), c
+
+
+def _footprint_clearance(x, y, heading, cones, length, width, x_off, radius):
+    """Smallest distance [m] from the cones' edges to a length x width rectangle centred
+    x_off ahead of each line point and turned to the line's heading (negative: overlap)."""
+    c, s = np.cos(heading)[:, None], np.sin(heading)[:, None]
+    bx, by = x[:, None] + x_off * c, y[:, None] + x_off * s
+    dx = (cones[None, :, 0] - bx) * c + (cones[None, :, 1] - by) * s
+    dy = -(cones[None, :, 0] - bx) * s + (cones[None, :, 1] - by) * c
+    qx, qy = np.abs(dx) - length / 2, np.abs(dy) - width / 2
+    outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+    inside = np.minimum(np.maximum(qx, qy), 0.0)
+    return float((outside + inside).min()) - radius
+
+
+@pytest.mark.slow
+def test_course_design_margin_is_kept_by_the_reference_line():
+    """course.design_margin: the driver's reference line through the ISO 3888-1 cones keeps
+    the body's footprint (body_length x body_width, on the line, turned to its heading) that
+    far from every cone (checked here with the rectangle's own distance, on the line sampled
+    every 0.25 m: 1 cm allowed); a larger margin costs curvature."""
+    sc = load_scenario("scenarios/iso3888_1_80kmh.toml")
+    params = sc.vehicle()
+    g = params.raw["geometry"]
+    peaks = {}
+    for margin in (0.02, 0.15):
+        track = sc.with_overrides({"course.design_margin": margin}).course.track
+        line = track.reference_line()
+        sel = (line.x > track.entry_x - 5) & (line.x < track.exit_x + 5)
+        x, y = line.x[sel], line.y[sel]
+        heading = np.arctan(np.gradient(y, x))
+        clear = _footprint_clearance(x, y, heading, np.asarray(track.cones()),
+                                     g["body_length"], g["body_width"],
+                                     0.5 * (params.a - params.b), track.cone_radius)
+        assert clear >= margin - 0.01, margin
+        peaks[margin] = float(np.max(np.abs(np.gradient(np.gradient(y, x), x))))
+    assert peaks[0.15] > peaks[0.02]
