@@ -59,12 +59,17 @@ def load_modules() -> dict[str, dict]:
 
 def load_equivalents() -> dict[str, list[dict]]:
     """``{module: [{function or functions, before, after, why}, ...]}`` from
-    equivalent.toml."""
+    equivalent.toml; an entry with ``rule = "case"`` instead of before/after matches every
+    mutant of its functions that changes only the letter case of the line (keys looked up
+    case-insensitively)."""
     data = tomllib.loads((HERE / "equivalent.toml").read_text(encoding="utf-8"))
     for module, entries in data.items():
         for e in entries:
             if "functions" in e:           # one reason for the same line in several functions
                 e.setdefault("function", "")
+            if e.get("rule") == "case":    # any mutant that only changes letter case
+                e.setdefault("before", "")
+                e.setdefault("after", "")
             missing = {"function", "before", "after", "why"} - set(e)
             if missing:
                 raise SystemExit(f"equivalent.toml [[{module}]] {e}: missing {sorted(missing)}")
@@ -208,8 +213,10 @@ def classify(name: str, mutants: list[dict], equivalents: dict[str, list[dict]],
                 status = "deferred"
         if status == "survived":
             for i, e in enumerate(entries):
-                if (m["function"] in e.get("functions", [e["function"]])
-                        and e["before"] == m["before"] and e["after"] == m["after"]):
+                if m["function"] in e.get("functions", [e["function"]]) and (
+                        (e["before"] == m["before"] and e["after"] == m["after"])
+                        or (e.get("rule") == "case" and m["before"] != m["after"]
+                            and m["before"].lower() == m["after"].lower())):
                     status = "equivalent"
                     used[i] += 1
                     m["why"] = e["why"]
