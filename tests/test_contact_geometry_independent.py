@@ -165,6 +165,28 @@ def test_radial_spring_rate_refuses_springs_that_miss_the_road():
     with pytest.raises(ValueError, match=r"4 contact points over \+-0\.5 rad: none touches "
                                          r"the road at the static deflection 1\.0 mm"):
         vc.radial_spring_rate(R0, KZ, 0.001, 4, 0.5)
+    # 4.949 mm against springs at +-0.2 rad (6.9 mm): the message rounds it to 4.9 mm
+    with pytest.raises(ValueError, match=r"deflection 4\.9 mm; use more points"):
+        vc.radial_spring_rate(R0, KZ, 0.004949, 4, 0.6)
+
+
+def test_enveloping_with_the_spin_axis_along_x(graded):
+    """A wheel turned exactly across the road (spin axis -x): the same model, no special
+    case (its forward direction is -y)."""
+    g, sim = graded
+    a = np.array([-1.0, 0.0, 0.0])
+    c = np.array([2.0, -0.3, 2.0 * g + 0.325])
+
+    def hit(c, r):
+        gap0 = c[2] - g * c[0]
+        den = g * r[0] - r[2]
+        return gap0 / den if den > 0 else math.inf
+
+    defl, n, p = _kernel(sim, c, a)
+    defl_ref, n_ref, p_ref = _reference(c, a, hit)
+    assert defl_ref > 0.005
+    assert defl == pytest.approx(defl_ref, abs=N * KR * BISECT / KZ)
+    assert n == pytest.approx(n_ref, abs=1e-4) and p == pytest.approx(p_ref, abs=2 * BISECT)
 
 
 # ----------------------------------------------------------------- damping helpers --

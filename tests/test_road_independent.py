@@ -92,6 +92,18 @@ def test_road_height_is_grade_plus_features_plus_roughness():
         np.full(y.shape, 21.85), y), abs=1e-12)
 
 
+def test_road_height_broadcasts_without_features():
+    """A bare graded plane: z = g x with the broadcast shape of x and y (one x against many
+    y, many x against one y, a grid)."""
+    road = Road(grade=0.02)
+    y = np.linspace(-1.0, 1.0, 5)
+    x = np.linspace(0.0, 40.0, 3)
+    assert road.height(5.0, y) == pytest.approx(np.full(5, 0.1), abs=1e-15)
+    assert road.height(x, 0.0) == pytest.approx(0.02 * x, abs=1e-15)
+    assert road.height(x[:, None], y).shape == (3, 5)
+    assert road.height(x[:, None], y) == pytest.approx(np.repeat(0.02 * x[:, None], 5, 1))
+
+
 def test_tile_index_of_a_rough_and_a_smooth_road():
     rough = Roughness(road_class="B", seed=1, x_start=10.0, length=50.0)
     assert Road(roughness=rough).tile_index() == rough.tile_index()
