@@ -140,3 +140,22 @@ def test_patch_elevation_encoding():
     flat = HeightfieldPatch(0.0, 0.0, 1.0, 1.0, np.full((2, 2), 0.2))
     assert flat.z_range == pytest.approx(1e-6, rel=1e-12)
     assert flat.normalized() == pytest.approx(np.zeros(4), abs=0.0)
+
+
+def test_patches_follow_the_roads_tolerance():
+    """road.tolerance sets the patch's resolution: a 5 mm road takes fewer cells than a
+    0.5 mm one, and each patch's bilinear surface stays within its own tolerance."""
+    from vehicle.road import bilinear
+
+    f = Feature("round_top", 10.0, 3.7, 0.075)
+    x = np.linspace(10.0, 13.7, 2001)
+    y = np.linspace(-2.0, 2.0, 2001)
+    cells = {}
+    for tol in (5e-3, 5e-4):
+        (p,) = patches(Road(features=(f,), tolerance=tol))
+        xg = np.linspace(p.x0, p.x0 + 2 * p.rx, p.ncol)
+        yg = np.linspace(p.y0, p.y0 + 2 * p.ry, p.nrow)
+        err = np.abs(bilinear(xg, yg, p.heights, x, y) - f.height_at(x, y))
+        assert err.max() <= tol
+        cells[tol] = p.nrow * p.ncol
+    assert cells[5e-3] < cells[5e-4]
