@@ -211,3 +211,28 @@ def test_smooth_sign():
         [-1.0, -1.0, -0.5, 0.0, 0.2, 1.0, 1.0, 1.0], rel=1e-12)
     assert smooth_sign(0.3, 0.0) == 1.0 and smooth_sign(-0.3, 0.0) == -1.0
     assert smooth_sign(0.0, 0.0) == 0.0
+
+
+def test_kernel_tyres_take_arrays_of_any_shape_and_mixed_sides():
+    """forces() of a kernel tyre (Fiala, through the compiled batch) on (2, 3) arrays with
+    left and right wheels mixed: each element is the force of that one wheel alone (the
+    one-wheel results are checked against the published equations in
+    tests/test_fiala_independent.py)."""
+    from vehicle.params import load_preset
+    from vehicle.tyres import make_tyre
+
+    tyre = make_tyre(load_preset("sedan"))
+    rng = np.random.default_rng(4)
+    shape = (2, 3)
+    fz = rng.uniform(1500.0, 6000.0, shape)
+    kappa = rng.uniform(-0.2, 0.2, shape)
+    alpha = rng.uniform(-0.2, 0.2, shape)
+    gamma = rng.uniform(-0.05, 0.05, shape)
+    vx = rng.uniform(5.0, 30.0, shape)
+    side = np.array([[1, -1, 1], [-1, -1, 1]])
+    out = tyre.forces(fz, kappa, alpha, gamma, vx, 1.0, side)
+    assert out.shape == shape + (4,)
+    for idx in np.ndindex(shape):
+        one = tyre.forces(fz[idx], kappa[idx], alpha[idx], gamma[idx], vx[idx], 1.0,
+                          int(side[idx]))
+        assert out[idx] == pytest.approx(np.asarray(one).reshape(4), rel=1e-12, abs=1e-9)
