@@ -187,6 +187,8 @@ class Scenario:
     course_spec: dict = field(default_factory=dict)
     origins: dict = field(default_factory=dict)
     _vehicle_ovs: list = field(default_factory=list, repr=False)
+    #: the car as validated with the scenario (vehicle() gives it; read-only by convention)
+    _params: object = field(default=None, repr=False, compare=False)
     #: metrics of the file that overrides made inapplicable: name -> why (summary.json)
     metrics_not_computed: dict = field(default_factory=dict)
 
@@ -195,7 +197,10 @@ class Scenario:
         language; only the vehicle's matter here)."""
         if overrides:
             return self.with_overrides(overrides).vehicle()
-        return load_preset(_preset_path(self.vehicle_preset, self.path), self._vehicle_ovs)
+        if self._params is None:
+            self._params = load_preset(_preset_path(self.vehicle_preset, self.path),
+                                       self._vehicle_ovs)
+        return self._params
 
     @property
     def course(self) -> Course | None:
@@ -305,6 +310,10 @@ def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=Non
     from vehicle.simulate import SimulationDiverged
 
     t0 = time.perf_counter()
+    from vehicle.progress import log
+
+    log().debug(f"{sc.name}: {sc.duration:g} s at timestep {sc.timestep:g} s, output every "
+                f"{sc.output_interval:g} s; overrides: {[o.path for o in ovs] or 'none'}")
     try:
         result = sc.run()
     except SimulationDiverged as exc:  # the run up to its last plausible sample, complete
@@ -313,18 +322,32 @@ def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=Non
         exc.args = (f"{exc}; that run and diverged.json are in {out}",)
         raise
     wall = time.perf_counter() - t0
-    summ = metrics.summary(result)
+    summ = metrics.summary(result, sc)
     summ["scenario"] = sc.name
     summ["wall_time_s"] = wall
     if sc.metrics_not_computed:
         summ["metrics_not_computed"] = dict(sc.metrics_not_computed)
+    from vehicle.figure_units import units_of
+
+    summ["units"] = units_of(summ)   # every figure's unit (vehicle.figure_units)
     with output_folder(out, markers=("summary.json",)) as tmp:
         result.save(tmp)
         write_json(tmp / "summary.json", summ)
     if not quiet:
-        print(f"{sc.name}: {result.meta['duration']:.2f} s simulated in {wall:.2f} s "
-              f"(x{result.meta['realtime_factor']:.0f} real time in the loop) -> {out}")
+        from vehicle.progress import log
+
+        log().info(run_line(sc.name, result.meta, time.perf_counter() - t0, out))
     return result, summ
+
+
+def run_line(name: str, meta: dict, total_s: float, out) -> str:
+    """The one-line run summary, each time figure saying what it measures: the stepping
+    loop's wall time and its real-time factor (simulated time over loop time; the model
+    build, the first-call compilation, metrics and files excluded) and the whole command's
+    wall time."""
+    return (f"{name}: {meta['duration']:.2f} s simulated; stepping loop {meta['wall_time_s']:.2f}"
+            f" s wall = {meta['realtime_factor']:.0f}x real time; {total_s:.2f} s wall in all "
+            f"(build, run, metrics, files) -> {out}")
 
 
 def _preset_path(preset: str, scenario_path: Path | None) -> str:
@@ -593,7 +616,7 @@ def _validate(raw: dict, path, where: _Where) -> Scenario:
                     vehicle_overrides=dict(vset), road=road, initial_speed=speed,
                     initial_x=x0, driver_spec=raw.get("driver", {}),
                     metrics_spec=metrics_spec, course_spec=course_spec,
-                    origins=dict(where.origins), _vehicle_ovs=veh_ovs)
+                    origins=dict(where.origins), _vehicle_ovs=veh_ovs, _params=params)
     # build the driver once for the scenario's own car (a straight stand-in for the costlier
     # ISO 3888 line), which checks its keys and keeps its inputs within the car's limits
     course = None
