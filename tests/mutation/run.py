@@ -118,6 +118,36 @@ def rewrite_decorators(source: str) -> str:
     return "".join(lines)
 
 
+# Appended to the scratch copy's tests/conftest.py: mutmut runs each mutant in a process
+# forked after the clean run, so a memo filled then (vehicle.derived's per-parameter-set
+# memo of derive(), the lru caches of preset files and tyre checks) would hand a mutant the
+# unmutated results; every test starts with them empty.
+_FRESH_MEMOS = """
+
+@pytest.fixture(autouse=True)
+def _mutation_fresh_memos():
+    import functools
+    import vehicle.derived, vehicle.params, vehicle.stability
+    from vehicle.tyres import checks
+    for cell in vehicle.derived.derive.__closure__ or ():
+        if isinstance(cell.cell_contents, dict):
+            cell.cell_contents.clear()
+    for mod in (vehicle.params, vehicle.stability, checks):
+        for obj in vars(mod).values():
+            if hasattr(obj, "cache_clear"):
+                obj.cache_clear()
+    yield
+"""
+
+
+def add_fresh_memos(tests_dir: Path) -> None:
+    conftest = tests_dir / "conftest.py"
+    text = conftest.read_text(encoding="utf-8") if conftest.exists() else ""
+    if "import pytest" not in text:
+        text = "import pytest\n" + text
+    conftest.write_text(text + _FRESH_MEMOS, encoding="utf-8")
+
+
 def prepare(name: str, spec: dict, tests: list[str], pytest_args: list[str],
             work: Path) -> Path:
     """A fresh ``work`` folder with the package, the tests and mutmut's config."""
@@ -127,6 +157,7 @@ def prepare(name: str, spec: dict, tests: list[str], pytest_args: list[str],
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache")
     shutil.copytree(ROOT / "vehicle", work / "vehicle", ignore=ignore)
     shutil.copytree(ROOT / "tests", work / "tests", ignore=ignore)
+    add_fresh_memos(work / "tests")
     src = work / spec["source"]
     src.write_text(rewrite_decorators(src.read_text(encoding="utf-8")), encoding="utf-8")
     pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
@@ -323,6 +354,8 @@ def update_module(name: str, spec: dict, children: int, reset: bool = True) -> d
                 continue                  # mutmut writes mutants/vehicle itself
             shutil.rmtree(dest, ignore_errors=True)
             shutil.copytree(ROOT / sub, dest, ignore=ignore)
+            if sub == "tests":
+                add_fresh_memos(dest)
     src = work / spec["source"]
     src.write_text(rewrite_decorators(src.read_text(encoding="utf-8")), encoding="utf-8")
     env = dict(os.environ, VEHICLE_NO_JIT="1", MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"),
