@@ -21,6 +21,7 @@ from scipy.optimize import brentq
 
 import vehicle.contact as vc
 from vehicle.road import Feature, Road
+from vehicle.roughness import Roughness
 from vehicle.simulate import Simulation, make_car
 
 R0, KR, KZ, N, THMAX = 0.344, 2.0e4, 2.0e5, 15, 0.6
@@ -212,3 +213,62 @@ def test_carcass_damping_gives_its_damping_ratio(zeta):
     c = vc.carcass_damping(C, sigma, m, zeta)
     lam = np.linalg.eigvals(np.array([[0.0, 1.0], [-(C / sigma) / m, -c / m]]))
     assert -lam[0].real / abs(lam[0]) == pytest.approx(zeta, rel=1e-9)
+
+
+# ----------------------------------------------------------------- the road look-up --
+@pytest.fixture(scope="module")
+def full_road():
+    """A graded road with a split hump (varying across its band's edge), a dip and a rough
+    section (its heightfield tiles): every part of the kernel's look-up."""
+    feats = (Feature("round_top", 10.0, 3.7, 0.075, y_min=0.0, edge_ramp=0.4),
+             Feature("sinusoidal", 20.0, 1.2, -0.03))
+    rough = Roughness(road_class="C", seed=5, x_start=30.0, length=40.0, tile_length=10.0)
+    road = Road(features=feats, grade=0.03, roughness=rough)
+    return road, Simulation(make_car("sedan"), road)
+
+
+@pytest.mark.parametrize("x_lo, x_hi", [(9.5, 14.2), (19.6, 21.2), (29.0, 71.0)])
+def test_kernel_road_is_the_analytic_road_everywhere(full_road, x_lo, x_hi):
+    """The kernel's height at random points over the hump (and its band's edge), the dip
+    and the rough section's tiles is Road.height within the heightfield
+    tolerance, and its normal is (-dz/dx, -dz/dy, 1) / norm of the analytic road's slopes
+    (0.05 of slope: the bilinear slope's error, |z''| dx / 2 on cells of up to 0.1 m)."""
+    road, sim = full_road
+    fw, ro = sim.pipeline.fw, int(sim.pipeline.iw[vc.H_ROAD])
+    rng = np.random.default_rng(int(x_lo))
+    x = rng.uniform(x_lo, x_hi, 600)
+    y = rng.uniform(-1.0, 1.0, 600)
+    e = 1e-4
+    slope_tol = 0.05       # bilinear slope error <= |z''| dx / 2 on the coarsest cells
+    for xi, yi in zip(x, y):
+        h, nx, ny, nz = vc.road_height(fw, ro, xi, yi)
+        assert h == pytest.approx(float(road.height(xi, yi)), abs=road.tolerance + 1e-6)
+        assert nx * nx + ny * ny + nz * nz == pytest.approx(1.0, rel=1e-12)
+        kinks_x = (10.0, 13.7, 20.0, 21.2)
+        if min(abs(xi - k) for k in kinks_x) < 0.03 or min(abs(yi), abs(yi + 0.4)) < 0.03:
+            continue                             # the slope jumps at a feature's kinks
+        dzdx = float(road.height(xi + e, yi) - road.height(xi - e, yi)) / (2 * e)
+        dzdy = float(road.height(xi, yi + e) - road.height(xi, yi - e)) / (2 * e)
+        assert -nx / nz == pytest.approx(dzdx, abs=slope_tol)
+        assert -ny / nz == pytest.approx(dzdy, abs=slope_tol)
+
+
+def test_enveloping_barely_touching_and_clear_with_a_tilted_wheel(graded):
+    """A spring just touching (a few hundredths of a millimetre, force well under 1 N) is a
+    contact; a cambered wheel clear of the road reports its lowest point c - R0 up, up
+    tilted with the wheel."""
+    g, sim = graded
+    a = _axis(0.4, 0.1)
+    f = np.cross(a, [0, 0, 1.0])
+    up = np.cross(f / np.linalg.norm(f), a)
+    low = -up                                  # the downward radius
+    c = np.array([1.0, 0.2, 0.0])
+    # the centre height at which the downward radius's tip meets the plane, plus 4e-5 m in
+    c[2] = g * (c[0] + R0 * low[0]) - R0 * low[2] - 4e-5
+    defl, n, p = _kernel(sim, c, a)
+    assert defl > 0.0
+    c_clear = c + np.array([0.0, 0.0, 0.1])
+    defl, n, p = _kernel(sim, c_clear, a)
+    assert defl == -1.0
+    assert p == pytest.approx(c_clear - R0 * up, abs=1e-12)
+    assert abs(up[0]) > 0.01 and abs(up[1]) > 0.01
