@@ -27,13 +27,13 @@ def _arc(u, L, h):
     return np.where((u >= 0) & (u <= L), math.copysign(1.0, h) * np.maximum(z, 0.0), 0.0)
 
 
-@pytest.mark.parametrize("h", [0.075, -0.04])
-def test_round_top_is_a_circular_arc(h):
-    L = 3.7
+@pytest.mark.parametrize("L, h", [(3.7, 0.075), (3.7, -0.04), (0.5, 0.1)])
+def test_round_top_is_a_circular_arc(L, h):
+    """Also a short, steep arc (radius 0.36 m, under 1 m)."""
     f = Feature("round_top", 10.0, L, h)
     assert f.profile(U) == pytest.approx(_arc(U, L, h), abs=1e-12)
     assert f.profile(np.array([L / 2]))[0] == pytest.approx(h, abs=1e-12)
-    assert f.x_end == pytest.approx(13.7, abs=1e-12)
+    assert f.x_end == pytest.approx(10.0 + L, abs=1e-12)
 
 
 def test_sinusoidal_and_parabolic_profiles():
