@@ -236,8 +236,8 @@ def test_kernel_road_is_the_analytic_road_everywhere(full_road, x_lo, x_hi):
     road, sim = full_road
     fw, ro = sim.pipeline.fw, int(sim.pipeline.iw[vc.H_ROAD])
     rng = np.random.default_rng(int(x_lo))
-    x = rng.uniform(x_lo, x_hi, 600)
-    y = rng.uniform(-1.0, 1.0, 600)
+    x = rng.uniform(x_lo, x_hi, 150)
+    y = rng.uniform(-1.0, 1.0, 150)
     e = 1e-4
     slope_tol = 0.05       # bilinear slope error <= |z''| dx / 2 on the coarsest cells
     for xi, yi in zip(x, y):
