@@ -229,3 +229,26 @@ def test_neutral_steer_has_an_infinite_characteristic_speed():
         assert d.characteristic_speed == math.inf
     else:
         assert d.characteristic_speed > 1e4 or math.isnan(d.characteristic_speed)
+
+
+def test_roll_stiffness_parts_and_the_gravity_term_by_hand():
+    """Per axle the springs' roll stiffness k_w t^2 / 2 and the bar's k_bar t^2 (vehicle.
+    conventions), their sum over both axles, and the full gradient's gravity term g (ms h +
+    the unsprung moment arm), from the file's numbers."""
+    from vehicle.conventions import GRAVITY
+    from vehicle.derived import derive
+    from vehicle.params import load_preset
+
+    p = load_preset("sedan")
+    d = derive(p)
+    total = 0.0
+    for ax, ad in ((p.front, d.front), (p.rear, d.rear)):
+        springs = ax.spring_rate * ax.track ** 2 / 2
+        bar = ax.anti_roll_bar_rate * ax.track ** 2
+        assert ad.roll_stiffness_springs == pytest.approx(springs, rel=1e-12)
+        assert ad.roll_stiffness_bar == pytest.approx(bar, rel=1e-12)
+        total += springs + bar
+    assert d.roll_stiffness_total == pytest.approx(total, rel=1e-12)
+    t = d.roll_gradient_terms
+    assert t.gravity_term == pytest.approx(
+        GRAVITY * (p.sprung_mass * p.cg_height + t.unsprung_moment_arm), rel=1e-12)
