@@ -249,6 +249,8 @@ def test_roll_stiffness_parts_and_the_gravity_term_by_hand():
         assert ad.roll_stiffness_bar == pytest.approx(bar, rel=1e-12)
         total += springs + bar
     assert d.roll_stiffness_total == pytest.approx(total, rel=1e-12)
+    assert d.roll_stiffness_front_fraction == pytest.approx(
+        d.front.roll_stiffness / total, rel=1e-12)
     t = d.roll_gradient_terms
     assert t.gravity_term == pytest.approx(
         GRAVITY * (p.sprung_mass * p.cg_height + t.unsprung_moment_arm), rel=1e-12)
