@@ -165,7 +165,7 @@ def test_quiet_and_verbose_set_the_vehicle_logger_level():
 
 
 def test_run_summary_says_loop_time_and_total_time():
-    from vehicle.scenario import run_line
+    from vehicle.scenario_run import run_line
 
     line = run_line("x", {"duration": 6.0, "wall_time_s": 0.15, "realtime_factor": 40.0},
                     2.28, "out/x")
@@ -307,7 +307,7 @@ def test_figure_units_name_the_gradients_as_the_text_does():
 
 
 def test_a_run_summary_carries_a_unit_for_every_figure(tmp_path):
-    from vehicle.scenario import run_scenario
+    from vehicle.scenario_run import run_scenario
 
     _, summ = run_scenario("steady_turn_60kmh", tmp_path / "o", ["scenario.duration=1.5"],
                            quiet=True)
@@ -322,11 +322,11 @@ def test_a_run_summary_carries_a_unit_for_every_figure(tmp_path):
 
 
 def test_kc_csv_headers_carry_units(tmp_path, kc_rigs):
-    from vehicle.linkage import kc
     from vehicle.results import Result
+    from vehicle.studies import kc_report
 
     rig = next(iter(kc_rigs.values()))
-    files = kc.write_report(rig, tmp_path)
+    files = kc_report.write_report(rig, tmp_path)
     for f in files:
         if f.suffix == ".csv":
             header = f.read_text().splitlines()[0].split(",")

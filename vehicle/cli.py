@@ -247,12 +247,13 @@ class _SharedDeclarations:
 def _cmd_info(args) -> int:
     from vehicle.derived import derive, summary_lines
     from vehicle.params import load_preset
-    from vehicle.stability import for_params
+    from vehicle.simulate import Simulation, make_car
+    from vehicle.stability import analyse
 
     p = load_preset(args.preset, args.set)
     d = derive(p)
     linkage = _linkage_info(p)
-    stab = for_params(p)
+    stab = analyse(Simulation(make_car(p), timestep=0.001))
     if args.json:
         print(json.dumps({"preset": p.name, **d.as_dict(), "linkage": linkage,
                           "stability": stab.as_dict()}, indent=2,
@@ -278,10 +279,10 @@ def _linkage_info(p) -> dict:
     out = {}
     for i, axle in enumerate(("front", "rear")):
         if p.axles[i].type in names.LINKAGE_TYPES:
-            from vehicle.linkage.car import axle_setup
+            from vehicle.linkage.kc import installed_design
             from vehicle.tyres import make_tyre
 
-            out[axle] = axle_setup(p, make_tyre(p), i).design
+            out[axle] = installed_design(p, make_tyre(p), i)
     return out
 
 
@@ -295,16 +296,9 @@ def _cmd_scenarios(args) -> int:
     return 0
 
 
-def run_scenario(scenario, out, overrides=None, quiet: bool = False, vehicle=None) -> tuple:
-    """Run a scenario and write its folder; returns (result, summary). ``vehicle``: a preset
-    name or vehicle file that replaces the scenario's [vehicle] preset.
-    (vehicle.scenario.run_scenario, kept here for scripts.)"""
-    from vehicle.scenario import run_scenario as run
-
-    return run(scenario, out, overrides, quiet, vehicle=vehicle)
-
-
 def _cmd_run(args) -> int:
+    from vehicle.scenario_run import run_scenario
+
     run_scenario(args.scenario, args.out, args.set, vehicle=args.vehicle)
     return 0
 
@@ -369,7 +363,7 @@ def _sweep_arguments(p) -> None:
 
 
 def _cmd_enveloping(args) -> int:
-    from vehicle.enveloping import report
+    from vehicle.studies.enveloping_study import report
 
     for p in report(Path(args.out)):
         print(p)
@@ -517,6 +511,8 @@ def _tyre_arguments(p) -> None:
 
 
 def _cmd_demo(args) -> int:
+    from vehicle.scenario_run import run_scenario
+
     out = Path(args.out)
     t0 = time.perf_counter()
     result, summ = run_scenario("hump_round_top_20kmh", out / "hump_round_top_20kmh")
@@ -589,25 +585,25 @@ def _ride_study_arguments(p) -> None:
 
 
 def _kc(args) -> int:
-    from vehicle.linkage import kc
+    from vehicle.studies import kc_report
 
-    return kc.main(args)
+    return kc_report.main(args)
 
 
 def _kc_arguments(p) -> None:
-    from vehicle.linkage import kc
+    from vehicle.studies import kc_report
 
-    kc.add_arguments(p)
+    kc_report.add_arguments(p)
 
 
 def _linkage_compare(args) -> int:
-    from vehicle.linkage import compare
+    from vehicle.studies import linkage_compare as compare
 
     return compare.main(args)
 
 
 def _linkage_compare_arguments(p) -> None:
-    from vehicle.linkage import compare
+    from vehicle.studies import linkage_compare as compare
 
     compare.add_arguments(p)
 

@@ -56,7 +56,8 @@ import numpy as np
 
 from vehicle.contact import (H_WP, NWP, WP_CALPHA, WP_CKAPPA, WP_CLOW, WP_CX, WP_CY, WP_R0,
                              WP_SIGA, WP_SIGK, WP_TRANSIENT, WP_VLOW, low_speed_damping_for)
-from vehicle.conventions import GRAVITY
+from vehicle.conventions import GRAVITY, kmh
+from vehicle.derived import derive
 from vehicle.formulas import effective_rolling_radius
 
 MAX_SPEED = 100.0          # m/s: the speed range of the tyre-state modes (360 km/h)
@@ -119,7 +120,7 @@ class Stability:
             step = (f"largest stable timestep {lim.timestep_limit * 1000:.3g} ms "
                     f"({lim.kind} mode '{lim.label}', {lim.frequency_hz:.1f} Hz)")
         floor = max((m.speed_floor for m in self.modes), default=0.0)
-        slow = (f"; the steady slips need at least {floor * 3.6:.1f} km/h at this timestep"
+        slow = (f"; the steady slips need at least {kmh(floor):.1f} km/h at this timestep"
                 if floor > 0 else "")
         return (f"highest natural frequency {h.frequency_hz:.1f} Hz ({h.kind} mode "
                 f"'{h.label}'); {step}{slow}; integrator {self.integrator}")
@@ -181,7 +182,7 @@ def _dense_rows(m, d, rows) -> np.ndarray:
 
 def _car_blocks(sim) -> list[tuple[int, int]]:
     """The dof range of each car (a car's bodies, hence its dofs, are contiguous)."""
-    starts = [ci.free_dof for ci in sim._index]
+    starts = [ci.free_dof for ci in sim.car_index]
     ends = starts[1:] + [sim.model.nv]
     return list(zip(starts, ends))
 
@@ -195,7 +196,7 @@ def _generalised(sim) -> list[tuple]:
     width = max(b - a for a, b in blocks)
 
     def forces():
-        sim._forward()
+        sim.forward()
         return d.qfrc_smooth.copy(), d.qfrc_passive + d.qfrc_actuator
 
     q0, v0 = d.qpos.copy(), d.qvel.copy()
@@ -221,7 +222,7 @@ def _generalised(sim) -> list[tuple]:
         cols["D"][:, j] = -(fs[0][0] - fs[1][0]) / (2 * _EPS_V)
         cols["Di"][:, j] = -(fs[0][1] - fs[1][1]) / (2 * _EPS_V)
         d.qvel[:] = v0
-    sim._forward()
+    sim.forward()
     M = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, d, M)
     rows = [i for i in range(d.nefc) if d.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_EQUALITY]
@@ -329,17 +330,15 @@ def _euler_limit(A_of_h) -> float:
 def tyre_state_modes(sim) -> list[Mode]:
     """The three tyre-state modes of each wheel (module docstring), from the pipeline's own
     numbers (stiffnesses and relaxation lengths at the static load)."""
-    from vehicle.derived import derive
-
     pipe = sim.pipeline
     m = sim.model
     M = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, sim.data, M)
-    derived = [derive(ci.params, ci.tyre) for ci in sim._index]
+    derived = [derive(ci.params, ci.tyre) for ci in sim.car_index]
     out = []
     for w, wb in enumerate(sim.wheels):
         row = pipe.fw[pipe.iw[H_WP] + w * NWP:]
-        ci = sim._index[wb.car]
+        ci = sim.car_index[wb.car]
         ad = (derived[wb.car].front, derived[wb.car].rear)[wb.axle]
         numbers = (float(row[WP_R0]), float(effective_rolling_radius(row[WP_R0], ad.static_tyre_deflection)),
                    float(M[wb.spin_dof, wb.spin_dof]), ad.static_corner_load / GRAVITY,
@@ -422,9 +421,3 @@ def analyse(sim) -> Stability:
         raise NotImplementedError(f"stability analysis for the {integ} integrator")
     return Stability(modes=modes, integrator=integ)
 
-
-def for_params(params, tyre=None, timestep: float = 0.001) -> Stability:
-    """:func:`analyse` of a Simulation of one car with these parameters (vehicle info)."""
-    from vehicle.simulate import Simulation, make_car
-
-    return analyse(Simulation(make_car(params, tyre=tyre), timestep=timestep))

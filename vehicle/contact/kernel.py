@@ -12,7 +12,7 @@ from vehicle.driver_kernel import NSTATE as NSTATE_DRIVER, driver_command
 from vehicle.contact.layout import *  # noqa: F401,F403  (the table layout's names)
 from vehicle.contact.checks import _check_forces, _check_joints, _check_wheel
 from vehicle.contact.commands import _brakes, _car_commands
-from vehicle.contact.tyre_dispatch import _tyre
+from vehicle.tyres.dispatch import _tyre
 from vehicle.contact.wheel import _apply, _wheel_kinematics
 
 
@@ -71,7 +71,7 @@ def record_sample(t, dbuf, mbuf, iw, fw):
     """The due sample of a compiled run (vehicle.contact.run), at the end of the step's kernel
     call, exactly where Simulation.run's Python loop records after ``mj_step1``: the record row
     (time; per car the command in force, CG position and velocity; the wheels' outputs; qpos,
-    qvel, act), then each car's observation (as Simulation._observations computes it) and its
+    qvel, act), then each car's observation (as Simulation.observations computes it) and its
     driver's command for the next sample (vehicle.driver_kernel.driver_command), written into
     the car's command row as the Python loop writes it. ``subtree_linvel`` must be current
     (the callback calls ``mj_subtreeVel`` before a due sample). A flagged implausible state

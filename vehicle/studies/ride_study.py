@@ -19,16 +19,51 @@ every input reaching the rear wheels L / V after the front ones (a road, not a f
 rig). Input: the road height the tyre kernel reads under the front-left wheel centre
 (replayed from the recorded states). Outputs: heave, pitch, roll, the seat's vertical
 acceleration (the H1 of the seat point's exact vertical velocity times j w), the dynamic
-tyre loads and travels fl, rl. H1 = G_xy / G_xx and the coherence, Welch with Hann
+tyre loads and travels fl, rl (the seat's velocity advanced by half a timestep: MuJoCo's
+velocity at a sample is the mean over the step just taken). H1 = G_xy / G_xx and the coherence, Welch with Hann
 windows of ``FRF_SEGMENT`` s, 50 % overlap. The model: ``reference_model`` (gravity,
-unsprung inertia, lateral with yaw, longitudinal with the driver's speed control and, on
-the roads that need steering, the path follower linearised), its
-:func:`~vehicle.analytic.ride.road_frequency_response` at the run's mean speed.
-Targets: |H| within 5 % and phase within 5 deg, 0.5-20 Hz, wherever the coherence exceeds
-0.95, except in the wheelbase filter's notches (:func:`notch_lines`: lines where the
-model's |H| falls below a quarter of its largest value within a third of an octave),
-which are reported separately: there the front and rear contributions cancel and what
-is left is second-order.
+unsprung inertia, lateral with yaw, the tyres' aligning moments and the wheels' spin
+gyroscope, the crossfall's tilted normal, longitudinal with the driver's speed control
+and, on the roads that need steering, the path follower linearised, sampled as the run
+samples it and steering through the steer servo's lag; its lateral tyres linearised at the slip
+level the road gives), its :func:`~vehicle.analytic.ride.road_frequency_response` at the
+run's mean speed. Targets: |H| within 5 % and phase within 5 deg, 0.5-20 Hz, wherever
+the coherence exceeds 0.95, except in the wheelbase filter's notches
+(:func:`notch_lines`: lines where the model's |H| falls below a quarter of its largest
+value within a third of an octave), which are reported separately: there the front and
+rear contributions cancel and what is left is second-order.
+
+What the anti-phase and one-track roads needed (below about 6.5 Hz, where roll couples
+with sway and yaw through the tyres' lateral forces, vehicle.analytic.ride's options):
+the crossfall's tilted normal acting at the contact point (ground level), the wheels'
+spin gyroscope, the aligning moments, the sampled driver and the steer servo's lag,
+and the lateral tyre at the road's slip level. Each was found by a MuJoCo experiment
+against the model with and without it (tests/test_ride_random.py's docstring lists
+them). Measured at 60 km/h, 300 s per road, worst line over 0.5-6.5 Hz (coherence above
+0.95, notches apart), MuJoCo against the model without them (main before this work: no
+servo, gyroscope, aligning moments or slip level, crossfall through the wheel centre) /
+with them:
+
+    anti-phase    roll -11.4 / -1.6 %, rear tyre load -23.9 / -2.7 %, rear travel
+                  -27.8 / +3.2 %, front tyre load -12.4 / -2.7 %; phase 10.7 / 2.3 deg
+    one track     roll -10.3 / -1.6 %, rear tyre load -14.9 / -2.5 %, rear travel
+                  -14.6 / -2.8 %, front tyre load -11.0 / -2.3 %; phase 5.8 / 1.5 deg
+
+Above 6.5 Hz the lateral terms do not matter; what was left there (2-4.5 % at 14-20 Hz,
+the same over every road, and the seat acceleration's phase, -w h / 2) is MuJoCo's
+integration at the 1 ms step: its implicit suspension dampers act as c h / 2 of inertia on
+each travel (RideModel's ``integrator_step``, in the reference model) and its recorded
+velocities are half a step behind its positions (:func:`compare_frf` advances the seat's).
+With both, every output of the three cases is within 1.5 % and 1.2 deg above 6.5 Hz but
+pitch (3.5 %). Also measured over the anti-phase road (worst output below 6.5 Hz): the
+sedan at 40 km/h 5.1 %, at 90 km/h 4.4 %; the van 5.2 % (its worst lines 2 sigma of the
+H1 random error from the model); the sedan on its Magic Formula tyre 4.8 % (21 % without
+the camber terms). The model with the sedan's measured steer as its input gives MuJoCo's
+yaw, sway and roll within 1 % at 0.5-3 Hz; what the closed loop adds near the
+driver-vehicle sway mode (0.5-0.65 Hz, damping ratio 0.2-0.5) is the rest.
+
+:func:`run_frf` makes the MuJoCo run and :func:`compare_frf` sets any model against it,
+so one run serves several models (tests/test_ride_random.py drops each term in turn).
 
 Comfort and road holding (:func:`rms_table`)
 --------------------------------------------
@@ -56,7 +91,7 @@ from vehicle.conventions import CORNERS, mps
 from vehicle.roughness import Roughness
 
 FRF_SPEED_KMH = 60.0
-FRF_DURATION = 300.0          # s per road (quick: 120 s)
+FRF_DURATION = 300.0          # s per road
 FRF_SEGMENT = 16.0            # s, Welch segments (0.0625 Hz lines)
 FRF_BAND = (0.5, 20.0)        # Hz
 FRF_GD0 = 256e-6              # m^3 (ISO 8608 class C level)
@@ -71,6 +106,7 @@ CASE_OUTPUTS = {"in_phase": tuple(o for o in FRF_OUTPUTS if o != "roll"),
 COHERENCE_MIN = 0.95
 MAG_TOL, PHASE_TOL_DEG = 0.05, 5.0
 OUTPUT_DT = 0.005             # s: the FRF band ends at 20 Hz, the road's at 60 Hz
+RMS_OUTPUT_DT = 0.002         # s: the RMS runs' output (and driver) interval
 RMS_PERIOD = 400.0            # m, period of the RMS roads
 RMS_SETTLE = 4.0              # s before the first whole period
 RMS_CLASSES = ("A", "B", "C", "D", "E")
@@ -83,19 +119,33 @@ RMS_OUTPUTS = ("seat_acceleration",) + tuple(f"fz_{c}" for c in CORNERS) + tuple
     f"travel_{c}" for c in CORNERS)
 
 
-def reference_model(params, tyre, speed: float, steering: bool = True):
-    """The linear model the MuJoCo runs are compared with (module docstring): with
-    ``steering`` the path follower of the runs (vehicle.drivers.PathFollower's default
-    pure pursuit, preview max(min_preview, preview_time V)) linearised at ``speed``."""
+def reference_model(params, tyre, speed: float, steering: bool = True,
+                    driver_sample: float = OUTPUT_DT, road: Roughness | None = None,
+                    timestep: float = 0.001):
+    """The linear model the MuJoCo runs are compared with (module docstring): every
+    option of vehicle.analytic.ride that the MuJoCo car has (gravity, unsprung inertia,
+    lateral and yaw with the tyres' aligning moments and the wheels' spin gyroscope,
+    crossfall, longitudinal with the speed controller); with ``steering`` the path
+    follower of the runs (vehicle.drivers.PathFollower's default pure pursuit, preview
+    max(min_preview, preview_time V)) linearised at ``speed``, sampled every
+    ``driver_sample`` s (the run's output interval) and steering through the steer servo's lag.
+    ``road``: linearise the lateral tyres at the slip level they reach over it
+    (RideModel.linearised_for_road). ``timestep``: the MuJoCo runs' step, whose implicit
+    suspension damping adds c h / 2 of inertia to each travel (RideModel's
+    ``integrator_step``; 0 for the continuous car)."""
     from vehicle.analytic.ride import RideModel
     from vehicle.drivers import PathFollower
 
-    preview = None
+    steer = {}
     if steering:
         f = PathFollower.__dataclass_fields__
-        preview = max(f["min_preview"].default, f["preview_time"].default * speed)
-    return RideModel(params, tyre, gravity=True, unsprung_inertia=True, lateral=True,
-                     yaw=True, longitudinal=True, driver_preview=preview, crossfall=True)
+        steer = dict(driver_preview=max(f["min_preview"].default,
+                                        f["preview_time"].default * speed),
+                     steering_lag=True, driver_sample=driver_sample)
+    model = RideModel(params, tyre, gravity=True, unsprung_inertia=True, lateral=True,
+                      yaw=True, longitudinal=True, crossfall=True, gyroscopic=True,
+                      aligning=True, camber=True, integrator_step=timestep, **steer)
+    return model.linearised_for_road(speed, road) if road is not None else model
 
 
 def frf_road(case: str, speed: float, duration: float, track: float, seed: int = 2,
@@ -183,10 +233,44 @@ class FRFChannel:
                 "meets_target": bool(ok.any() and m <= MAG_TOL and p <= PHASE_TOL_DEG)}
 
 
-def measure_frf(case: str, speed_kmh: float = FRF_SPEED_KMH, duration: float = FRF_DURATION,
-                seed: int = 2, timestep: float = 0.001, segment: float = FRF_SEGMENT,
-                outputs=FRF_OUTPUTS, vehicle="sedan", overrides=None) -> dict:
-    """One FRF case in MuJoCo against the reference model (module docstring)."""
+#: entries of a measure_frf result that are objects, not figures (left out of summary.json)
+FRF_OBJECTS = ("channels", "model", "roughness", "run")
+
+
+#: the recorded channels an FRF run keeps besides FRF_OUTPUTS (the lateral motion, to
+#: compare other outputs of the model against the same run)
+FRF_RECORDED = ("y", "yaw", "steer", "steer_command", "vx") + tuple(
+    f"fy_{c}" for c in CORNERS) + tuple(f"fz_{c}" for c in CORNERS) + tuple(
+    f"travel_{c}" for c in CORNERS)
+
+
+@dataclass
+class FRFRun:
+    """One MuJoCo run of an FRF case: ``zr`` (n, 4) the road heights under the wheel
+    centres, ``channels`` the recorded outputs (FRF_OUTPUTS and FRF_RECORDED, with
+    ``seat_velocity`` the seat point's vertical velocity), all after RMS_SETTLE s, sampled
+    at ``fs`` Hz; the car's ``params`` and ``tyre``, the ``roughness``."""
+
+    case: str
+    params: object
+    tyre: object
+    roughness: Roughness
+    fs: float
+    zr: np.ndarray
+    channels: dict
+    mean_speed: float
+    lateral_excursion_m: float
+    build_s: float
+    run_s: float
+    settings: dict = field(default_factory=dict)
+
+
+def run_frf(case: str, speed_kmh: float = FRF_SPEED_KMH, duration: float = FRF_DURATION,
+            seed: int = 2, timestep: float = 0.001, vehicle="sedan",
+            overrides=None) -> FRFRun:
+    """The MuJoCo run of one FRF case (module docstring): the car at ``speed_kmh`` over
+    :func:`frf_road`, steered by the path follower on the straight line y = 0 wherever the
+    road is not symmetric, its speed held by the PI controller."""
     from vehicle.drivers import Constant, Driver, PathFollower, Polyline, SpeedPI, Steering
     from vehicle.road import Road
     from vehicle.simulate import Simulation, make_car
@@ -195,44 +279,87 @@ def measure_frf(case: str, speed_kmh: float = FRF_SPEED_KMH, duration: float = F
     car = make_car(vehicle, overrides)
     rough = frf_road(case, V, duration, car.params.front.track, seed)
     road = Road(roughness=rough, length=rough.x_end + 50.0)
-    steering = case != "in_phase"   # a symmetric road needs no steering to run straight
     t0 = time.perf_counter()
     sim = Simulation(car, road, timestep)
     build_s = time.perf_counter() - t0
     sim.reset(speeds=V)
     steer = PathFollower.for_vehicle(car.params, Polyline([-10.0, 1e6], [0.0, 0.0])) \
-        if steering else Steering(Constant(0.0))
+        if case_steers(case) else Steering(Constant(0.0))
     r = sim.run(duration, Driver(steer, SpeedPI(Constant(V))), output_dt=OUTPUT_DT)
     run_s = time.perf_counter() - t0 - build_s
     zr = wheel_road_heights(sim, r)
     seat = comfort.seat_acceleration(r, sim)
     t = r["time"]
     sel = t > RMS_SETTLE
-    fs = 1.0 / float(np.median(np.diff(t)))
-    v_mean = float(np.mean(r["vx"][sel]))
-    model = reference_model(car.params, car.tyre, v_mean, steering)
-    plain = model.variant(gravity=False, unsprung_inertia=False, lateral=False, yaw=False,
-                          longitudinal=False, driver_preview=None, crossfall=False)
-    nper = int(round(segment * fs))
-    u = zr[sel, 0]
-    channels, plain_err = {}, {}
+    keep = {o: np.asarray(r[o])[sel].copy() for o in FRF_OUTPUTS + FRF_RECORDED
+            if o != "seat_acceleration" and o in r.channels}
+    keep["seat_velocity"] = seat["vel"][sel, 2].copy()
+    return FRFRun(case, car.params, car.tyre, rough, 1.0 / float(np.median(np.diff(t))),
+                  zr[sel].copy(), keep, float(np.mean(r["vx"][sel])), float(np.ptp(r["y"])),
+                  build_s, run_s, {"speed_kmh": speed_kmh, "duration_s": duration,
+                                   "timestep_s": timestep, "seed": seed})
+
+
+def case_steers(case: str) -> bool:
+    """Whether the driver steers in an FRF case: a symmetric (in-phase) road needs no
+    steering to run straight."""
+    return case != "in_phase"
+
+
+def compare_frf(run: FRFRun, model, outputs=FRF_OUTPUTS,
+                segment: float = FRF_SEGMENT) -> dict:
+    """FRFChannel per output: MuJoCo's H1 from ``run`` against ``model``'s
+    road_frequency_response at the run's mean speed (module docstring). Any output of the
+    model that the run recorded may be named (``sway`` is the channel ``y``)."""
+    nper = int(round(segment * run.fs))
+    u = run.zr[:, 0]
+    V = run.mean_speed
+    out = {}
     for o in outputs:
-        y = seat["vel"][sel, 2] if o == "seat_acceleration" else r[o][sel]
-        e = spectral.h1(u, y, fs, nper)
-        h = e.h * (2j * np.pi * e.f) if o == "seat_acceleration" else e.h
+        if o == "seat_acceleration":
+            y = run.channels["seat_velocity"]
+        else:
+            y = run.channels[{"sway": "y"}.get(o, o)]
+        e = spectral.h1(u, y, run.fs, nper)
+        h = e.h
+        if o == "seat_acceleration":
+            # MuJoCo's velocity at a sample is the step's mean, (q_k - q_k-1) / h: half a
+            # step behind the positions and the road it is compared with
+            h = h * (2j * np.pi * e.f) * np.exp(1j * np.pi * e.f * run.settings["timestep_s"])
         b = (e.f >= FRF_BAND[0]) & (e.f <= FRF_BAND[1])
-        hm = model.road_frequency_response(e.f[b], [o], v_mean, rough)[0]
-        hp = plain.road_frequency_response(e.f[b], [o], v_mean, rough)[0]
-        ch = FRFChannel(e.f[b], h[b], e.coherence[b], hm, e.magnitude_error()[b],
-                        notch_lines(e.f[b], hm))
-        channels[o] = ch
+        hm = model.road_frequency_response(e.f[b], [o], V, run.roughness)[0]
+        out[o] = FRFChannel(e.f[b], h[b], e.coherence[b], hm, e.magnitude_error()[b],
+                            notch_lines(e.f[b], hm))
+    return out
+
+
+def measure_frf(case: str, speed_kmh: float = FRF_SPEED_KMH, duration: float = FRF_DURATION,
+                seed: int = 2, timestep: float = 0.001, segment: float = FRF_SEGMENT,
+                outputs=FRF_OUTPUTS, vehicle="sedan", overrides=None) -> dict:
+    """One FRF case in MuJoCo against the reference model (module docstring). The result
+    holds the figures, the ``channels`` (FRFChannel per output), the ``model``, the
+    ``roughness`` and the ``run`` (FRFRun: to evaluate other models or outputs against the
+    same measurement with :func:`compare_frf`)."""
+    from vehicle.analytic.ride import RideModel
+
+    run = run_frf(case, speed_kmh, duration, seed, timestep, vehicle, overrides)
+    V = run.mean_speed
+    model = reference_model(run.params, run.tyre, V, case_steers(case), OUTPUT_DT,
+                            run.roughness, run.settings["timestep_s"])
+    channels = compare_frf(run, model, outputs, segment)
+    plain = compare_frf(run, RideModel(run.params, run.tyre), outputs, segment)
+    plain_err = {}
+    for o, ch in channels.items():
         ok = (ch.coherence > COHERENCE_MIN) & ~ch.notch
-        plain_err[o] = float(np.max(np.abs(np.abs(ch.h[ok]) / np.abs(hp[ok]) - 1))) \
-            if ok.any() else None
-    return {"case": case, "speed_kmh": speed_kmh, "mean_speed": v_mean, "duration_s": duration,
+        plain_err[o] = float(np.max(np.abs(np.abs(ch.h[ok]) / np.abs(plain[o].h_model[ok])
+                                           - 1))) if ok.any() else None
+    return {"case": case, "speed_kmh": speed_kmh, "mean_speed": V, "duration_s": duration,
             "timestep_s": timestep, "segment_s": segment, "channels": channels,
-            "plain_model_max_magnitude_error": plain_err, "build_s": build_s, "run_s": run_s,
-            "lateral_excursion_m": float(np.ptp(r["y"])), "road_spacing_m": rough.spacing}
+            "plain_model_max_magnitude_error": plain_err, "build_s": run.build_s,
+            "run_s": run.run_s, "lateral_excursion_m": run.lateral_excursion_m,
+            "road_spacing_m": run.roughness.spacing,
+            "slip_rms": None if model.slip_rms is None else model.slip_rms.tolist(),
+            "model": model, "roughness": run.roughness, "run": run}
 
 
 # --------------------------------------------------------------------------- RMS ------
@@ -304,13 +431,15 @@ def run_fleet(road_class: str, speeds_kmh, variants=None, vehicle="sedan", seed:
     t0 = time.perf_counter()
     sim = Simulation(specs, road, timestep, lateral_spacing=0.0)
     sim.reset(speeds=[mps(v) for v, _ in cases], x0=0.0)
-    results = sim.run(duration, drivers, output_dt=0.002)
+    results = sim.run(duration, drivers, output_dt=RMS_OUTPUT_DT)
     results = results if isinstance(results, list) else [results]
     wall = time.perf_counter() - t0
     rows = []
     for k, ((v, ov), r) in enumerate(zip(cases, results)):
         mj = measured(r, sim, k, rough)
-        cf = closed_form(reference_model(specs[k].params, specs[k].tyre, mj["mean_speed"]),
+        cf = closed_form(reference_model(specs[k].params, specs[k].tyre, mj["mean_speed"],
+                                         driver_sample=RMS_OUTPUT_DT, road=rough,
+                                         timestep=timestep),
                          rough, mj["mean_speed"], mj["duration_s"])
         rows.append({"road_class": road_class, "speed_kmh": v, "overrides": ov, "mujoco": mj,
                      "closed_form": cf, "wall_s": wall, "fleet_size": len(cases)})
@@ -375,10 +504,12 @@ class Study:
 
 
 def run(quick: bool = False, progress=print) -> Study:
-    """The whole study (module docstring); ``quick``: shorter FRF records, fewer runs."""
+    """The whole study (module docstring); ``quick``: fewer RMS runs. The FRF records are
+    FRF_DURATION s either way (a 120 s record's H1 random error, 2-4 % where the coherence
+    is near 0.95, would hide the 5 % target; the compiled runs take seconds)."""
     st = Study()
     wall0 = time.perf_counter()
-    duration = 120.0 if quick else FRF_DURATION
+    duration = FRF_DURATION
     for case in FRF_CASES:
         st.frf[case] = measure_frf(case, duration=duration, outputs=CASE_OUTPUTS[case])
         if progress:
@@ -525,7 +656,9 @@ def _markdown(st: Study, pngs) -> str:
          f"segments; targets |H| within {100 * MAG_TOL:g} % and phase within "
          f"{PHASE_TOL_DEG:g} deg at lines with coherence > {COHERENCE_MIN} (0.5-20 Hz), "
          "notches of the wheelbase filter reported apart. Model: gravity, unsprung "
-         "inertia, lateral + yaw, longitudinal with the driver (vehicle.analytic.ride).", "",
+         "inertia, lateral + yaw (aligning moments, spin gyroscope, crossfall), "
+         "longitudinal with the driver, sampled path follower and steering lag, lateral "
+         "tyres at the road's slip level (vehicle.analytic.ride).", "",
          "## Frequency responses", "",
          "| road | output | coherent lines | max mag. err | at [Hz] | max phase err [deg] | "
          "min / median coherence | notch lines | notch mag. err | plain 7-DOF mag. err | "
@@ -579,7 +712,7 @@ def _markdown(st: Study, pngs) -> str:
 def _jsonable(st: Study) -> dict:
     frf = {}
     for case, res in st.frf.items():
-        frf[case] = {k: v for k, v in res.items() if k != "channels"}
+        frf[case] = {k: v for k, v in res.items() if k not in FRF_OBJECTS}
         frf[case]["channels"] = {o: {"summary": ch.summary(), "f": ch.f.tolist(),
                                      "mag": np.abs(ch.h).tolist(),
                                      "phase_deg": np.degrees(np.angle(ch.h)).tolist(),
