@@ -189,7 +189,7 @@ def test_base_defaults_and_errors():
     assert t.describe() == {"model": "tyre", "unloaded_radius_m": 0.3,
                             "vertical_stiffness_N_per_m": 2.0e5,
                             "vertical_damping_Ns_per_m": 200.0}
-    assert (t.name, t.width, t.force_kernel, t.relaxation_kernel) == ("tyre", 0.205, None, None)   # a 205 section
+    assert (t.name, t.width, t.force_kernel, t.relaxation_kernel) == ("tyre", 0.205, None, None)
 
     class Relax(Tyre):
         @staticmethod
