@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from vehicle import stability
+from vehicle.contact.layout import QVEL_LIMIT
 from vehicle.drivers import cruise
 from vehicle.simulate import Simulation, SimulationDiverged, make_car
 from vehicle.stability import UnstableTimestep
@@ -87,8 +88,9 @@ def test_stiff_springs_divergence_caught_by_the_kernel():
                           "joint rate [m/s or rad/s]")
     assert e.where.startswith("car") and abs(e.value) > abs(e.limit)
     assert 0.0 < e.time < 0.5 and f"{e.time:.4f}" in str(e)
-    # the last plausible sample: |qvel| is the wheels' spin at 20 m/s (58 rad/s), not 1e7
-    assert np.max(np.abs(e.state["qvel"])) < 100.0
+    # the last plausible sample is within the kernel's bounds (every joint rate below
+    # QVEL_LIMIT, 1000: the wheels spin at about 58 rad/s at 20 m/s), not at 1e7
+    assert np.max(np.abs(e.state["qvel"])) < QVEL_LIMIT
     r = e.results[0]
     assert r["time"][-1] == pytest.approx(e.state["time"]) and r["time"][-1] < e.time
     assert np.max(np.abs(r["heave"])) < 0.05 and r.meta["diverged"]

@@ -294,18 +294,18 @@ def test_callback_held_for_a_block_gives_the_same_episode():
 
 
 def test_rollover_ends_the_episode_with_discount_zero():
-    """Full-lock steering reversed every 0.8 s at 108 km/h with full drive rolls the sedan
-    over (no rollover guard): the tyre kernel flags the state (a wheel centre at the road)
-    and the episode ends there, discount 0 and reward 0, instead of raising; the next step
-    starts a new episode."""
+    """Full-lock steering reversed every second at 108 km/h with full drive rolls the sedan
+    over (no rollover guard): the body's z axis goes below the horizon (or the tyre kernel
+    flags the state first) and the episode ends there, discount 0 and reward 0, instead of
+    raising; the next step starts a new episode."""
     env = suite.load("path_following", random=0, environment_kwargs={"time_limit": 30.0})
     env.task.off_course = math.inf
     ts, k = env.reset(), 0
     while not ts.last():
-        ts = env.step([1.0 if (k // 40) % 2 == 0 else -1.0, 1.0, 0.0])
+        ts = env.step([1.0 if (k // 50) % 2 == 0 else -1.0, 1.0, 0.0])
         k += 1
     assert k < 1500 and ts.discount == 0.0 and ts.reward == 0.0
-    assert "Plausibility" in env.physics.implausible
+    assert "Plausibility" in env.physics.implausible or "rolled over" in env.physics.implausible
     assert abs(env.physics.roll()) > math.radians(60)
     assert env.step([0.0, 0.0, 0.0]).first()
     assert env.physics.implausible is None

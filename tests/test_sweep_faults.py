@@ -23,6 +23,7 @@ BASE = """
 name = "faults"
 description = "short straight run for the fault tests"
 duration = {duration}
+output_interval = {output_interval}
 [initial]
 speed_kmh = 30.0
 [driver]
@@ -30,8 +31,10 @@ speed_kmh = 30.0
 """
 
 
-def _files(tmp_path, n: int, duration: float = 0.3, name: str = "s.toml") -> Path:
-    (tmp_path / "base.toml").write_text(BASE.format(duration=duration))
+def _files(tmp_path, n: int, duration: float = 0.3, name: str = "s.toml",
+           output_interval: float = 0.005) -> Path:
+    (tmp_path / "base.toml").write_text(BASE.format(duration=duration,
+                                                    output_interval=output_interval))
     values = [1000.0 * k for k in range(n)]
     p = tmp_path / name
     p.write_text(f"""
@@ -225,7 +228,9 @@ def test_fleet_batches_survive_a_killed_worker_and_a_killed_parent(tmp_path):
     split and run again car by car, nothing fails. Then the parent killed with kill -9
     during the next batch: the worker goes too, the finished cases are on disk, only the
     batch in flight is lost, and --resume runs just that."""
-    f = _files(tmp_path, 4, duration=4.0)
+    # long enough that a batch is still running a second after the worker starts (a 2-car
+    # batch steps 60 s in about 1.5 s; the compiled callback comes with the fork)
+    f = _files(tmp_path, 4, duration=60.0)
     out = tmp_path / "o"
     proc = _cli(f, out, "--mode", "fleet", "--workers", "1", "--fleet-size", "2")
     try:
@@ -275,7 +280,9 @@ def test_second_ctrl_c_stops_at_once_without_a_traceback(tmp_path):
     """Serial mode: the first Ctrl-C lets the running case finish, a second abandons it at
     once; exit 130, one line, no traceback; nothing of the abandoned case is on disk and
     --resume would run it (the summary says "not run")."""
-    f = _files(tmp_path, 2, duration=120.0)  # a case far longer than the test waits
+    # a case far longer than the test waits (1200 s take about 16 s compiled; sampled at
+    # 10 Hz to keep the record small)
+    f = _files(tmp_path, 2, duration=1200.0, output_interval=0.1)
     out = tmp_path / "o"
     proc = _cli(f, out, "--mode", "serial")
     _wait(lambda: (out / "manifest.json").exists(), what="the sweep to start")

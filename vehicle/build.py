@@ -124,6 +124,24 @@ def build_scene(cars: list[CarSpec], road: Road, lateral_spacing: float = 0.0, *
     return spec, road_patches
 
 
+def set_bump_stop(model: mujoco.MjModel, joint: int, rate: float, damping: float,
+                  scale: float) -> None:
+    """The travel stops of suspension ``joint`` as a stop of ``rate`` [N/m] and ``damping``
+    [N s/m] at the wheel, beyond the joint's range (``scale``: wheel travel [m] per unit of
+    the joint's coordinate). MuJoCo reads a negative solref (-k', -b') as a reference
+    acceleration from stiffness and damping scaled by the impedance, so that a limit row held
+    beyond the impedance's width carries (k' r + b' v) / ((1 - d_max) w0) (w0 =
+    dof_invweight0, the row's diagonal approximation; d_max of solimp;
+    tests/test_bump_stops.py measures it): a stiffness K in the joint's coordinate is
+    k' = K (1 - d_max) w0, a damping C is b' = C (1 - d_max) w0. Written into the compiled
+    model (w0 exists only there); the raw file rate as k' would be 1 / ((1 - d_max) w0),
+    about 560 times, stiffer."""
+    w0 = float(model.dof_invweight0[model.jnt_dofadr[joint]])
+    dmax = float(model.jnt_solimp[joint, 1])
+    k_q, c_q = rate * scale ** 2, damping * scale ** 2
+    model.jnt_solref[joint] = (-k_q * (1.0 - dmax) * w0, -c_q * (1.0 - dmax) * w0)
+
+
 def compile_scene(spec: mujoco.MjSpec) -> mujoco.MjModel:
     """The compiled MjModel (named access: ``vehicle.simulate.Simulation.physics``)."""
     return spec.compile()
@@ -297,6 +315,7 @@ def _corner(spec, parent, prefix: str, centre, axle, ad, tyre, steering, max_ste
                       stiffness=axle.spring_rate, damping=axle.damping,
                       springref=-ad.sprung_corner_load / axle.spring_rate,
                       range=[-axle.rebound_clearance, axle.bump_clearance],
+                      # placeholders: set_bump_stop writes the compiled model's
                       solref_limit=[-axle.bump_stop_rate, -BUMP_STOP_DAMPING])
     steer = None
     if steering is not None:

@@ -35,8 +35,19 @@ def export(params: VehicleParams, tyre, contact: bool = False, version: str = ""
     approximate MuJoCo contact, friction the road's; see :data:`MJCF_APPROXIMATE_CONTACT`)."""
     from vehicle.road import Road
 
+    import mujoco
+
+    from vehicle.simulate import Simulation
+
     road = Road()
     spec, _ = build_scene([CarSpec(params, tyre)], road, visual=True)
+    # the travel stops as the simulator sets them in its compiled model (N/m at the wheel:
+    # vehicle.build.set_bump_stop)
+    sim = Simulation(CarSpec(params, tyre), road)
+    for j in range(sim.model.njnt):
+        name = mujoco.mj_id2name(sim.model, mujoco.mjtObj.mjOBJ_JOINT, j) or ""
+        if name.endswith("/" + names.SUSPENSION_JOINT):
+            spec.joint(name).solref_limit = [float(v) for v in sim.model.jnt_solref[j]]
     if contact:
         floor = spec.geom(names.FLOOR)
         for g in spec.geoms:

@@ -36,7 +36,7 @@ import mujoco
 import numpy as np
 
 from vehicle import callbacks, driver_kernel, names
-from vehicle.build import CarSpec, build_scene, compile_scene
+from vehicle.build import BUMP_STOP_DAMPING, CarSpec, build_scene, compile_scene, set_bump_stop
 from vehicle.contact import (CO_DEFL, CO_MY, DG_FLAG, DG_INDEX, DG_LIMIT, DG_QUANTITY,
                              DG_TIME, DG_VALUE,
                              H_WP, NOUT, NWP, O_DEFL, O_DRIVE, O_FZ, O_MY, O_OMEGA, O_VX,
@@ -193,6 +193,12 @@ class Simulation:
                 tyre=spec.tyre, twist_qpos=int(m.jnt_qposadr[jt]) if jt >= 0 else -1))
         patch_geoms = [find(O.mjOBJ_GEOM, names.ROAD_PATCH.format(index=k))
                        for k in range(len(self.patches))]
+        # the travel stops at the file's rate in N/m (vehicle.build.set_bump_stop)
+        for ci in self.car_index:
+            for i, q in enumerate(ci.susp_qpos):
+                axle = ci.params.axles[CORNER_AXLE[i]]
+                set_bump_stop(m, int(np.flatnonzero(m.jnt_qposadr == q)[0]),
+                              axle.bump_stop_rate, BUMP_STOP_DAMPING, float(ci.susp_scale[i]))
         self.wheels = wheels
         self.pipeline = TyrePipeline(m, self.data, wheels, car_rows, tyres, self.road,
                                      patch_geoms)

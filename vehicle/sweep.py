@@ -723,6 +723,12 @@ def _run_locked(sweep, out, mode, workers, resume, client, fleet_size, quiet) ->
                          "new folder")
     (out / "cases").mkdir(exist_ok=True)
     (out / "failed").mkdir(exist_ok=True)
+    if mode != "dask":
+        # the C tyre callback compiled here, before the sweep starts: a Ctrl-C never lands
+        # inside numba's compiler, and forked workers inherit it instead of each compiling it
+        from vehicle.contact import compiled_callback
+
+        compiled_callback()
     write_json(out / "manifest.json", manifest(sweep))
     done = done_cases(out, sweep, set_aside=True)
     todo = [(i, c) for i, c in enumerate(sweep.cases) if sweep.case_id(i) not in done]

@@ -160,8 +160,8 @@ def add_car_corner(spec, parent, prefix: str, setup: LinkageAxle, side: int, axl
     arm.name = f"{prefix}/{names.SUSPENSION_JOINT}"
     rate = setup.travel_rate
     arm.range = [-axle.rebound_clearance * rate, axle.bump_clearance * rate]
-    # negative solref: acceleration-level stiffness/damping, invariant under the change of
-    # coordinate s -> theta = rate * s (force and effective mass scale together)
+    # placeholders: the compiled model gets the stop's rate in N/m at the wheel
+    # (vehicle.build.set_bump_stop, called by vehicle.simulate.Simulation)
     arm.solref_limit = [-axle.bump_stop_rate, -bump_stop_damping]
     for eq in spec.equalities:
         if eq.name.startswith(prefix + "/"):

@@ -145,8 +145,9 @@ class VehiclePhysics(engine.Physics):
     # ------------------------------------------------------------------ dynamics calls --
     def step(self, nstep: int = 1) -> None:
         """``nstep`` physics steps with the tyre callback installed (module docstring);
-        raises dm_control's PhysicsError on a MuJoCo warning or on the tyre kernel's
-        plausibility flag (vehicle.contact, "Plausibility")."""
+        raises dm_control's PhysicsError on a MuJoCo warning, on the tyre kernel's
+        plausibility flag (vehicle.contact, "Plausibility") or on a rollover (the body's z
+        axis below the horizon)."""
         if self.implausible is not None:
             raise control.PhysicsError(f"{self.implausible}: reset first")
         if self._held is not None:          # a held block: no context to enter
@@ -161,6 +162,14 @@ class VehiclePhysics(engine.Physics):
                 f"the tyre kernel flagged {QUANTITIES[int(diag[DG_QUANTITY])]} "
                 f"{diag[DG_VALUE]:.4g} beyond its plausible limit {diag[DG_LIMIT]:.4g} at "
                 f"t = {diag[DG_TIME]:.4f} s (vehicle.contact, Plausibility)")
+            if self.raise_on_implausible:
+                raise control.PhysicsError(self.implausible)
+        elif self._raw.xmat[self._chassis, 8] < 0.0:
+            # the body's z axis below the horizon: rolled (or pitched) over; the lean physics
+            # model has no body collision, so the kernel alone need not see it
+            tilt = math.degrees(math.acos(max(-1.0, min(1.0, self._raw.xmat[self._chassis, 8]))))
+            self.implausible = (f"the car rolled over (body tilted {tilt:.0f} deg, beyond 90) "
+                                f"at t = {self._raw.time:.4f} s")
             if self.raise_on_implausible:
                 raise control.PhysicsError(self.implausible)
 
