@@ -203,7 +203,7 @@ def test_kill9_of_the_parent_leaves_no_worker_and_loses_only_cases_in_flight(tmp
     """A worker killed mid-case: its case runs again in a new worker. Then kill -9 of the
     sweep process: its two workers exit within a second or two (they watch their parent);
     the finished cases are on disk; --resume runs only the rest."""
-    f = _files(tmp_path, 5, duration=4.0)
+    f = _files(tmp_path, 5, duration=30.0)   # still running when the workers are checked
     out = tmp_path / "o"
     proc = _cli(f, out, "--mode", "processes", "--workers", "2")
     _wait(lambda: len(_workers(proc)) == 2, what="two workers")
