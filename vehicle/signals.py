@@ -18,6 +18,16 @@ def peak_abs(x: np.ndarray) -> float:
 
 
 # ------------------------------------------------------------------------ signal helpers --
+def x_window(x: np.ndarray, x_from: float | None, x_to: float | None) -> np.ndarray:
+    """Boolean mask of the samples with x_from <= x <= x_to (None: unbounded on that side)."""
+    sel = np.ones(len(x), bool)
+    if x_from is not None:
+        sel &= x >= x_from
+    if x_to is not None:
+        sel &= x <= x_to
+    return sel
+
+
 def value_at(t: np.ndarray, x: np.ndarray, when: float) -> float:
     """``x`` at time ``when`` (linear interpolation); nan outside the record."""
     t = np.asarray(t, dtype=float)

@@ -16,16 +16,13 @@ import math
 import numpy as np
 
 from vehicle.conventions import CORNERS, GRAVITY, kmh
+from vehicle.signals import x_window
 
 
 def evaluate(result, scenario=None, x_from: float | None = None, x_to: float | None = None
              ) -> dict:
     t, x = result["time"], result["x"]
-    sel = np.ones(len(t), bool)
-    if x_from is not None:
-        sel &= x >= x_from
-    if x_to is not None:
-        sel &= x <= x_to
+    sel = x_window(x, x_from, x_to)
     if sel.sum() < 3:
         raise ValueError("fewer than 3 samples in the x window")
     az = np.gradient(np.gradient(result["z"], t), t)

@@ -30,6 +30,7 @@ from vehicle import comfort
 from vehicle.conventions import CORNERS, kmh
 from vehicle.manoeuvres import params_of
 from vehicle.params import from_dict
+from vehicle.signals import x_window
 
 SETTLE = 20.0   # m travelled on the full-amplitude road before the window opens
 
@@ -70,11 +71,7 @@ def evaluate(result, scenario=None, x_from: float | None = None, x_to: float | N
     x_from = d_from if x_from is None else x_from
     x_to = d_to if x_to is None else x_to
     t, x = result["time"], result["x"]
-    sel = np.ones(len(t), bool)
-    if x_from is not None:
-        sel &= x >= x_from
-    if x_to is not None:
-        sel &= x <= x_to
+    sel = x_window(x, x_from, x_to)
     if sel.sum() < 10:
         raise ValueError(f"fewer than 10 samples with {x_from} <= x <= {x_to} m: the run "
                          "does not cover the rough section")
