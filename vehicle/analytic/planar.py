@@ -29,7 +29,7 @@ from vehicle.analytic.planar_equations import (
     K_ACK, K_C, K_COMP, K_D, K_DP, K_DT, K_E, K_HTF, K_IZ, K_J, K_KS, K_KT, K_M, K_MU, K_NS,
     K_PMAX, K_RELAX, K_RM, K_ROLL, K_SMAX, K_TMAX, K_TR, K_TR1, K_VLOW, K_WB, MODE_DISTRIBUTED,
     MODE_FREE, MODE_IMPLIED, NCH, NK, NS, NSC, NWC, ROLL_RIGID, ROLL_SERIES_STATE,
-    ROLL_SERIES_STATIC, SCALARS, S_OM, S_UX, S_VX, TY_FIALA, TY_LINEAR, TY_MF,
+    ROLL_SERIES_STATIC, SCALARS, S_OM, S_UX, S_VX,
     WHEEL_QUANTITIES, W_AXLE, W_BSPLIT, W_CALPHA, W_CAX, W_CAY, W_CKAPPA, W_CX, W_CY, W_DSPLIT,
     W_FZ0, W_IW, W_KFY, W_KMZ, W_KZ, W_R0, W_SIDX, W_SIGA, W_SIGK, W_X, W_Y, tyre_forces,
     tyre_relaxation, _integrate, _integrate_python)
@@ -41,8 +41,7 @@ from vehicle.params import VehicleParams
 from vehicle.results import channel
 from vehicle.tyres import make_tyre
 from vehicle.tyres.base import Tyre
-from vehicle.tyres.fiala import fiala_forces, linear_forces
-from vehicle.tyres.magic_formula import mf_forces
+from vehicle.tyres.dispatch import TYRE_PYTHON, tyre_model_id
 
 
 # ---- Python-side model ------------------------------------------------------------------
@@ -50,14 +49,8 @@ def _kernel_id(tyre) -> int | None:
     """The compiled-path id of a shipped tyre, or None (then the Python-tyre path)."""
     if not _JIT_ENABLED or type(tyre).forces is not Tyre.forces:
         return None
-    k = getattr(tyre, "force_kernel", None)
-    if k is fiala_forces:
-        return TY_FIALA
-    if k is linear_forces:
-        return TY_LINEAR
-    if k is mf_forces:
-        return TY_MF
-    return None
+    mid = tyre_model_id(tyre)   # the contact kernel's own (vehicle.tyres.dispatch)
+    return None if mid == TYRE_PYTHON else mid
 
 
 #: Named sets of options (docs/planar_model.md): "seed" is the seed study's own model (no

@@ -45,10 +45,12 @@ from vehicle.formulas import effective_rolling_radius, road_wheel_angle
 from vehicle.tyres.base import smooth_sign
 from vehicle.tyres.fiala import constant_relaxation, fiala_forces, linear_forces
 from vehicle.tyres.magic_formula import mf_forces, mf_relaxation
+from vehicle.tyres.dispatch import TYRE_FIALA, TYRE_LINEAR, TYRE_MF
 
 # ---- constants --------------------------------------------------------------------------
 MODE_IMPLIED, MODE_DISTRIBUTED, MODE_FREE = 0, 1, 2
-TY_LINEAR, TY_FIALA, TY_MF = 0, 1, 2
+# the tyre kernels' ids: vehicle.tyres.dispatch's (one numbering for both models)
+TY_LINEAR, TY_FIALA, TY_MF = TYRE_LINEAR, TYRE_FIALA, TYRE_MF
 OMEGA_EPS = 1.0  # rad/s, brake-torque sign smoothing
 
 # per-case scalars: car, commands, options; the roll model per axle (0 front, 1 rear):
