@@ -12,8 +12,9 @@ import pytest
 from vehicle.analytic import PlanarModel, simulate_cases
 from vehicle.conventions import CORNERS, GRAVITY
 from vehicle.params import load_preset
-from vehicle.tyres.base import Tyre
 from vehicle.tyres.fiala import LinearTyre
+
+from tyre_doubles import NumpyLinear
 
 
 @pytest.fixture(scope="module")
@@ -159,24 +160,6 @@ def test_vectorised_run_equals_single_runs(model):
         one = model.simulate(2.0, 1e-3, steer=steers[i], speed=speeds[i], mu=mus[i])
         for name, v in one.case(0).items():
             assert np.array_equal(v, many.case(i)[name]), (i, name)
-
-
-class NumpyLinear(Tyre):
-    """A plain-Python tyre (vectorised forces, no kernel): exercises the NumPy path."""
-
-    name = "numpy_linear"
-
-    def __init__(self, calpha, cslip, r0, kz):
-        self.calpha, self.cslip = calpha, cslip
-        self.unloaded_radius, self.vertical_stiffness = r0, kz
-
-    def forces(self, fz, kappa, alpha, gamma, vx, mu=1.0, side=1):
-        fz, kappa, alpha = (np.asarray(v, dtype=float) for v in (fz, kappa, alpha))
-        on = fz > 0
-        out = np.zeros(fz.shape + (4,))
-        out[..., 0] = np.where(on, self.cslip * kappa, 0.0)
-        out[..., 1] = np.where(on, -self.calpha * alpha, 0.0)
-        return out
 
 
 def _linear_tyres(params):

@@ -14,8 +14,9 @@ from vehicle.analytic.planar import CONFIGURATIONS, PlanarModel, simulate_cases
 from vehicle.conventions import CORNERS, GRAVITY
 from vehicle.derived import UPRIGHT_INERTIA, WHEEL_TRANSVERSE_INERTIA
 from vehicle.params import load_preset
-from vehicle.tyres.base import Tyre
 from vehicle.tyres.fiala import LinearTyre
+
+from tyre_doubles import NumpyLinearRelaxed
 
 SERIES_BODY = {"roll_stiffness": "with_tyres", "unsprung_path": "body"}
 
@@ -301,28 +302,6 @@ def test_carcass_damping_stays_within_the_tyre_friction_envelope(sedan):
 
 # ---------------------------------------------------------- configurations and one source
 
-class NumpyLinear(Tyre):
-    """A plain-Python tyre (vectorised forces, no kernel), with a relaxation length."""
-
-    name = "numpy_linear"
-
-    def __init__(self, calpha, cslip, r0, kz):
-        self.calpha, self.cslip = calpha, cslip
-        self.unloaded_radius, self.vertical_stiffness = r0, kz
-
-    def forces(self, fz, kappa, alpha, gamma, vx, mu=1.0, side=1):
-        fz, kappa, alpha = (np.asarray(v, dtype=float) for v in (fz, kappa, alpha))
-        on = fz > 0
-        out = np.zeros(fz.shape + (4,))
-        out[..., 0] = np.where(on, self.cslip * kappa, 0.0)
-        out[..., 1] = np.where(on, -self.calpha * alpha, 0.0)
-        return out
-
-    def relaxation_lengths(self, fz, side=1):
-        fz = np.atleast_1d(np.asarray(fz, dtype=float))
-        return np.column_stack([np.full(fz.shape, 0.3), np.full(fz.shape, 0.45)])
-
-
 def test_python_tyre_path_gives_the_compiled_numbers_with_every_option(sedan):
     """The same equations serve a user's Python tyre: the "dynamic" configuration (roll DOF,
     tyres in series, relaxation, carcass damping) in free mode with two cases gives the
@@ -334,7 +313,7 @@ def test_python_tyre_path_gives_the_compiled_numbers_with_every_option(sedan):
                      vertical_damping=f["vertical_damping"], cslip=f["cslip"],
                      calpha=f["calpha"], relaxation_length_kappa=0.3,
                      relaxation_length_alpha=0.45)
-    py = NumpyLinear(f["calpha"], f["cslip"], f["unloaded_radius"], f["vertical_stiffness"])
+    py = NumpyLinearRelaxed(f["calpha"], f["cslip"], f["unloaded_radius"], f["vertical_stiffness"])
     steer = lambda t: 0.03 * np.sin(2 * np.pi * np.asarray(t))  # noqa: E731
     kw = dict(steer=[steer, 0.01], mode="free", v0=[20.0, 25.0], drive=[200.0, 0.0])
     a = PlanarModel.configured(sedan, lin, "dynamic").simulate(1.0, 2e-3, **kw)
@@ -414,7 +393,7 @@ def test_simulate_cases_mixes_configurations_case_by_case(sedan):
 def test_a_python_tyre_returning_the_wrong_shape_is_named(sedan):
     """A user's tyre whose forces() returns the wrong shape is refused with its class name
     and the shape it must return (nothing is half-written: the run raises)."""
-    class ThreeColumns(NumpyLinear):
+    class ThreeColumns(NumpyLinearRelaxed):
         def forces(self, fz, kappa, alpha, gamma, vx, mu=1.0, side=1):
             return super().forces(fz, kappa, alpha, gamma, vx, mu, side)[:, :3]
 
